@@ -1,0 +1,229 @@
+#include "app/run.hpp"
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+#include "core/timer.hpp"
+#include "engine/probes.hpp"
+#include "engine/simulation.hpp"
+#include "output/frame_writer.hpp"
+#include "scene/build.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+namespace slosh::app {
+namespace {
+
+volatile std::sig_atomic_t g_stop_requested = 0;
+void on_signal(int) { g_stop_requested = 1; }
+
+// Times within this fraction of a step of an output time count as reaching it.
+constexpr double kTimeSlack = 1e-9;  // s
+
+template <int D>
+output::Frame make_frame(const engine::Simulation<D>& sim) {
+  const auto& p = sim.particles();
+  output::Frame f;
+  f.time = sim.time();
+  const std::size_t n = p.size();
+  f.position.assign(3 * n, 0.0);
+  f.velocity.assign(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < D; ++a) {
+      f.position[3 * i + a] = p.position[i][a];
+      f.velocity[3 * i + a] = p.velocity[i][a];
+    }
+  f.pressure = p.pressure;
+  f.type = p.type;
+  f.free_surface = p.is_surface;
+  return f;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') { out += "\\n"; continue; }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "null"; }
+
+template <int D>
+int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
+  namespace fs = std::filesystem;
+  // Everything that can fail on input fails here, before the run folder exists.
+  scene::Setup<D> setup = scene::build_setup<D>(scene);
+  std::vector<double> probe_radius;
+  for (const auto& p : scene.probes) probe_radius.push_back(p.radius > 0.0 ? p.radius : setup.model.re);
+  const std::size_t n = setup.particles.size();
+  const double free_surface_level = setup.free_surface_level;
+  engine::Simulation<D> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles));
+
+  std::error_code ec;
+  fs::create_directories(flags.out_dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", flags.out_dir, ec.message()));
+  for (const char* stale : {"summary.json", "probes.csv", "frames.h5", "frames.xdmf"}) fs::remove(fs::path(flags.out_dir) / stale, ec);
+  {
+    std::ofstream s(fs::path(flags.out_dir) / "scene.toml");
+    s << "# Scene as run: " << scene.path << "\n";
+    for (const auto& o : scene.overrides) s << "# --set " << o << "\n";
+    s << scene.source_text;
+  }
+  output::FrameWriter frames(flags.out_dir);
+  std::vector<std::string> columns;
+  for (const auto& p : scene.probes) columns.push_back(p.name);
+  output::ProbeWriter probes((fs::path(flags.out_dir) / "probes.csv").string(), columns);
+
+  auto sample = [&] {
+    std::vector<double> values;
+    for (std::size_t k = 0; k < scene.probes.size(); ++k)
+      values.push_back(engine::sample_pressure<D>(sim.particles(), engine::from3<D>(scene.probes[k].position), probe_radius[k]));
+    probes.write(sim.time(), values);
+  };
+
+  g_stop_requested = 0;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  Stopwatch wall;
+  double output_seconds = 0.0;
+  {
+    ScopedTimer t(output_seconds);
+    frames.write(make_frame(sim));
+    sample();
+  }
+  double next_frame = scene.frame_interval, next_probe = scene.probe_interval;
+  long long ppe_iter_sum = 0;
+  int ppe_iter_max = 0, ppe_failures = 0;
+  double ppe_residual_max = 0.0, dt_min = 1e300, dt_max_seen = 0.0;
+  std::size_t lost = 0, fallbacks_max = 0, rebuilds = 0;
+  engine::GuardStats guard;
+  std::size_t bound_count[4] = {0, 0, 0, 0};
+  std::string stop_reason;
+  double last_progress = 0.0;
+  const bool tty = isatty(fileno(stderr));
+
+  while (sim.time() < scene.end_time - kTimeSlack) {
+    if (g_stop_requested) { stop_reason = "interrupted by a signal"; break; }
+    const engine::StepReport r = sim.step(std::numeric_limits<double>::infinity());
+    if (flags.trace) std::fprintf(stderr, "TRACE t=%.6f dt=%.3g surf=%zu it=%d coll=%zu fb=%zu guard=%zu/%zu\n", sim.time(), r.dt, r.surface_particles, r.ppe.iterations, r.collisions, r.gradient_fallbacks, r.guard.crossings_stopped, r.guard.pushed_out);
+    ppe_iter_sum += r.ppe.iterations;
+    ppe_iter_max = std::max(ppe_iter_max, r.ppe.iterations);
+    ppe_residual_max = std::max(ppe_residual_max, r.ppe.residual);
+    if (!r.ppe.converged) ++ppe_failures;
+    dt_min = std::min(dt_min, r.dt);
+    dt_max_seen = std::max(dt_max_seen, r.dt);
+    ++bound_count[static_cast<int>(r.bound)];
+    guard.crossings_stopped += r.guard.crossings_stopped;
+    guard.pushed_out += r.guard.pushed_out;
+    guard.reverted += r.guard.reverted;
+    fallbacks_max = std::max(fallbacks_max, r.gradient_fallbacks);
+    rebuilds += r.list_rebuilt ? 1 : 0;
+    if (r.lost > 0) {
+      lost = r.lost;
+      stop_reason = r.problem;
+      break;
+    }
+    {
+      ScopedTimer t(output_seconds);
+      if (sim.time() >= next_probe - kTimeSlack) {
+        sample();
+        while (next_probe <= sim.time() + kTimeSlack) next_probe += scene.probe_interval;
+      }
+      if (sim.time() >= next_frame - kTimeSlack) {
+        frames.write(make_frame(sim));
+        while (next_frame <= sim.time() + kTimeSlack) next_frame += scene.frame_interval;
+      }
+    }
+    const double elapsed = wall.seconds();
+    if (!flags.quiet && elapsed - last_progress >= (tty ? 0.5 : 10.0)) {
+      last_progress = elapsed;
+      const double rate = sim.steps() / elapsed;
+      const double eta = elapsed * (scene.end_time - sim.time()) / std::max(sim.time(), 1e-12);
+      std::fprintf(stderr, "%st = %.4f / %.4f s  step %zu  %.1f steps/s  %.3g particle-steps/s  PPE %d it  ETA %.0f s%s",
+                   tty ? "\r" : "", sim.time(), scene.end_time, sim.steps(), rate, rate * double(n), r.ppe.iterations, eta,
+                   tty ? "   " : "\n");
+    }
+  }
+  const bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
+  if (!completed && frames.frames_written() > 0) {
+    ScopedTimer t(output_seconds);
+    frames.write(make_frame(sim));  // the last state, good or bad, for inspection
+  }
+  const double wall_time = wall.seconds();
+  if (!flags.quiet && tty) std::fprintf(stderr, "\n");
+
+  const engine::PhaseTimes& pt = sim.phase_times();
+  const double steps = static_cast<double>(std::max<std::size_t>(sim.steps(), 1));
+  std::ofstream js(fs::path(flags.out_dir) / "summary.json");
+  js << "{\n";
+  auto field = [&](const char* key, const std::string& value, bool last = false) {
+    js << "  " << json_string(key) << ": " << value << (last ? "\n" : ",\n");
+  };
+  field("scene", json_string(scene.name));
+  field("dimension", std::to_string(D));
+  field("wall_model", json_string(scene.model.wall_model));
+  field("stamp", json_string(scene.model.stamp));
+  field("l0", json_number(scene.model.l0));
+  field("particles", std::to_string(n));
+  field("steps", std::to_string(sim.steps()));
+  field("simulated_time_s", json_number(sim.time()));
+  field("end_time_s", json_number(scene.end_time));
+  field("wall_time_s", json_number(wall_time));
+  field("us_per_particle_step", json_number(1e6 * wall_time / (steps * double(std::max<std::size_t>(n, 1)))));
+  field("threads", std::to_string(thread_count()));
+  field("particles_lost", std::to_string(lost));
+  field("ppe_iterations_mean", json_number(double(ppe_iter_sum) / steps));
+  field("ppe_iterations_max", std::to_string(ppe_iter_max));
+  field("ppe_residual_max", json_number(ppe_residual_max));
+  field("ppe_not_converged_steps", std::to_string(ppe_failures));
+  field("dt_min_s", json_number(sim.steps() ? dt_min : 0.0));
+  field("dt_max_s", json_number(dt_max_seen));
+  field("dt_bound_steps", fmt::format("{{\"courant\": {}, \"maximum\": {}, \"viscous\": {}, \"end_time\": {}}}", bound_count[0], bound_count[1], bound_count[2], bound_count[3]));
+  field("initial_pressure", json_string(scene.initial_pressure == engine::InitialPressure::hydrostatic ? "hydrostatic" : "zero"));
+  field("free_surface_level_m", json_number(free_surface_level));
+  field("guard", fmt::format("{{\"crossings_stopped\": {}, \"pushed_out\": {}, \"reverted\": {}}}", guard.crossings_stopped, guard.pushed_out, guard.reverted));
+  field("gradient_fallbacks_max", std::to_string(fallbacks_max));
+  field("neighbour_list_rebuilds", std::to_string(rebuilds));
+  field("wall_queries", std::to_string(sim.wall_query_totals().queries));
+  field("wall_queries_skipped", std::to_string(sim.wall_query_totals().skipped));
+  field("phase_seconds", fmt::format("{{\"neighbours\": {}, \"wall_queries\": {}, \"wall_terms\": {}, \"explicit\": {}, \"collision\": {}, "
+                                     "\"operators\": {}, \"ppe_assembly\": {}, \"ppe_solve\": {}, \"correction\": {}, \"guard\": {}, "
+                                     "\"checks\": {}, \"output\": {}}}",
+                                     json_number(pt.neighbours), json_number(pt.wall_queries), json_number(pt.wall_terms),
+                                     json_number(pt.explicit_terms), json_number(pt.collision), json_number(pt.operators),
+                                     json_number(pt.ppe_assembly), json_number(pt.ppe_solve), json_number(pt.correction),
+                                     json_number(pt.guard), json_number(pt.checks), json_number(output_seconds)));
+  field("frames", std::to_string(frames.frames_written()));
+  field("stop_reason", json_string(stop_reason));
+  field("completed", completed ? "true" : "false", true);
+  js << "}\n";
+  js.close();
+
+  if (!flags.quiet)
+    std::fprintf(stderr, "%s: %zu particles, %zu steps, %.1f s wall, %.3g us/particle-step, PPE %.1f it mean, %zu lost -> %s\n",
+                 completed ? "completed" : "stopped", n, sim.steps(), wall_time, 1e6 * wall_time / (steps * double(n)),
+                 double(ppe_iter_sum) / steps, lost, flags.out_dir.c_str());
+  if (!completed) {
+    std::fprintf(stderr, "slosh: run stopped early: %s\n", stop_reason.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_scene(const scene::Scene& scene, const RunFlags& flags) {
+  return scene.dimension == 2 ? run_dimension<2>(scene, flags) : run_dimension<3>(scene, flags);
+}
+
+}  // namespace slosh::app

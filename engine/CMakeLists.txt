@@ -1,0 +1,12 @@
+# The MPS engine: model, state, neighbour search, operators, wall models, PPE, time step.
+add_library(slosh_engine
+  options.cpp
+  model.cpp
+  neighbours.cpp
+  walls.cpp
+  seeding.cpp
+  probes.cpp
+  ppe.cpp
+  simulation.cpp
+)
+target_link_libraries(slosh_engine PUBLIC slosh_core slosh_geometry Eigen3::Eigen)

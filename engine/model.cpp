@@ -1,0 +1,53 @@
+#include "engine/model.hpp"
+
+#include <cmath>
+
+namespace slosh::engine {
+
+template <int D>
+void lattice_constants(double l0, double re, double& n0, double& count0, double& lambda) {
+  const int reach = static_cast<int>(std::ceil(re / l0)) + 1;
+  double sum_w = 0, sum_r2w = 0, count = 0;
+  const int kz = (D == 3) ? reach : 0;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int k = -kz; k <= kz; ++k) {
+        if (i == 0 && j == 0 && k == 0) continue;
+        const double r = l0 * std::sqrt(double(i * i + j * j + k * k));
+        const double w = kernel_weight(r, re);
+        if (w <= 0.0) continue;
+        sum_w += w;
+        sum_r2w += r * r * w;
+        count += 1;
+      }
+  n0 = sum_w;
+  count0 = count;
+  lambda = sum_r2w / sum_w;
+}
+
+template <int D>
+Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, const Vec<D>& gravity, double fluid_height) {
+  Model<D> m;
+  m.options = options;
+  m.fluid = fluid;
+  m.gravity = gravity;
+  m.l0 = options.l0;
+  m.re = options.re_ratio * options.l0;
+  m.list_radius = m.re + options.neighbour_skin * options.l0;
+  lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
+  m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
+  m.fluid_height = fluid_height;
+  const double g = gravity.norm();
+  // Free-fall speed over the fluid height: the largest speed a gravity-driven flow reaches.
+  const double speed_scale = std::sqrt(2.0 * std::max(g, 1e-12) * std::max(fluid_height, m.l0));
+  m.dt_max = options.dt_max > 0.0 ? options.dt_max : options.courant * m.l0 / speed_scale;
+  m.av_sound_speed = options.av_sound_speed > 0.0 ? options.av_sound_speed : 10.0 * std::sqrt(g * std::max(fluid_height, m.l0));
+  return m;
+}
+
+template void lattice_constants<2>(double, double, double&, double&, double&);
+template void lattice_constants<3>(double, double, double&, double&, double&);
+template Model<2> compile_model<2>(const ModelOptions&, const FluidOptions&, const Vec<2>&, double);
+template Model<3> compile_model<3>(const ModelOptions&, const FluidOptions&, const Vec<3>&, double);
+
+}  // namespace slosh::engine

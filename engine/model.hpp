@@ -1,0 +1,32 @@
+#pragma once
+// The immutable Model (STYLE.md, point 1): constants compiled once from the options.
+#include "engine/options.hpp"
+#include "engine/types.hpp"
+
+namespace slosh::engine {
+
+template <int D>
+struct Model {
+  ModelOptions options;
+  FluidOptions fluid;
+  Vec<D> gravity;        // m/s^2
+  double l0 = 0;         // m
+  double re = 0;         // m, effective radius
+  double list_radius = 0;  // m, neighbour-list radius re + skin
+  double n0 = 0;         // particle number density of a full lattice (eq. 5)
+  double count0 = 0;     // N0, neighbour count of a full lattice (eq. 20)
+  double lambda = 0;     // m^2, eq. 9 on the full lattice
+  double laplacian_scale = 0;  // 2d / (lambda n0), 1/m^2
+  double dt_max = 0;     // s
+  double av_sound_speed = 0;  // m/s
+  double fluid_height = 0;    // m, initial fluid height along gravity (for the default bounds)
+};
+
+// Lattice constants n0, N0, lambda of a simple-cubic lattice of spacing l0 around one point.
+template <int D>
+void lattice_constants(double l0, double re, double& n0, double& count0, double& lambda);
+
+template <int D>
+Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, const Vec<D>& gravity, double fluid_height);
+
+}  // namespace slosh::engine

@@ -1,0 +1,41 @@
+#pragma once
+// Cell-linked list and the per-step neighbour list shared by every operator.
+// The list holds every pair closer than list_radius = re + skin when it was built; operators take
+// distances at the current positions and cut at re, which is exact while no particle has moved
+// more than skin/2 since the build (Verlet's argument). The simulation checks that bound.
+#include "engine/types.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace slosh::engine {
+
+template <int D>
+struct CellGrid {
+  Vec<D> origin;                   // m, lower corner
+  double cell = 0;                 // m, cell edge (>= list radius)
+  Eigen::Matrix<int, D, 1> dims;   // cells per axis
+  std::vector<int> cell_start;     // CSR offsets into sorted, one per cell + 1
+  std::vector<int> sorted;         // particle indices ordered by cell
+  std::vector<int> particle_cell;  // cell of each particle
+  std::vector<int> fill;           // scratch for the counting sort
+
+  void setup(const Vec<D>& lo, const Vec<D>& hi, double cell_size);
+  int cell_of(const Vec<D>& p) const;
+  void build(const std::vector<Vec<D>>& positions);
+};
+
+struct NeighbourList {
+  std::vector<int> offsets;  // N + 1
+  std::vector<int> index;    // neighbours of i are index[offsets[i] .. offsets[i+1])
+  int begin(std::size_t i) const { return offsets[i]; }
+  int end(std::size_t i) const { return offsets[i + 1]; }
+};
+
+// Builds the list of all j != i with |r_j - r_i| < radius, in a fixed order (by cell, then by
+// index), so that sums over neighbours are repeatable.
+template <int D>
+void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
+                          NeighbourList& list);
+
+}  // namespace slosh::engine

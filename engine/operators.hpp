@@ -1,0 +1,294 @@
+#pragma once
+// The particle interaction models of the enhanced PNU-MPS method, as free functions over the
+// state arrays, the shared neighbour list and the wall model's virtual points. Inputs first,
+// outputs last; each loop is in gather form (particle i writes only i).
+//
+// Conventions: r_ij = r_j - r_i; w_ij = w(|r_ij|) (eq. 3); sums run over fluid neighbours j with
+// |r_ij| < re and over i's virtual wall points k. A virtual point's scalar value is
+// phi_k = phi_source + pressure_offset_k (see walls.hpp); pass walls = nullptr for fluid only.
+#include "core/parallel.hpp"
+#include "engine/model.hpp"
+#include "engine/neighbours.hpp"
+#include "engine/walls.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+namespace slosh::engine {
+
+// Loops over the fluid neighbours of i within re at the current positions: f(j, r_ij, r, w).
+template <int D, class F>
+inline void for_each_neighbour(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                               std::size_t i, F&& f) {
+  const double re = model.re, re2 = re * re;
+  for (int s = list.begin(i); s < list.end(i); ++s) {
+    const int j = list.index[s];
+    const Vec<D> rij = pos[j] - pos[i];
+    const double r2 = rij.squaredNorm();
+    if (r2 >= re2 || r2 <= 0.0) continue;
+    const double r = std::sqrt(r2);
+    f(j, rij, r, kernel_weight(r, re));
+  }
+}
+
+// Eq. 5 and eq. 20: particle number density n_i and neighbour count N_i, virtual points included.
+template <int D>
+void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                    const VirtualPoints<D>* walls, std::vector<double>& n_out, std::vector<int>& count_out) {
+  n_out.resize(pos.size());
+  count_out.resize(pos.size());
+  parallel_for(pos.size(), [&](std::size_t i) {
+    double n = 0.0;
+    int count = 0;
+    for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>&, double, double w) { n += w; ++count; });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k) { n += walls->weight[k]; ++count; }
+    n_out[i] = n;
+    count_out[i] = count;
+  });
+}
+
+// Eq. 6-7: C_i, the inverse of the moment matrix M_i = sum w r (x) r / r^2, so that the gradient
+// of any linear field is exact. Where M_i is near-singular (smallest eigenvalue below
+// gradient_fallback_ratio n0/d: free surface, few neighbours) C_i = (d/n0) I, the plain MPS gradient.
+// Returns how many particles used the fallback.
+template <int D>
+std::size_t correction_matrices(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                                const VirtualPoints<D>* walls, std::vector<Mat<D>>& C) {
+  C.resize(pos.size());
+  const double full = model.n0 / D;
+  const double threshold = model.options.gradient_fallback_ratio * full;
+  return parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    Mat<D> M = Mat<D>::Zero();
+    for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double d, double w) {
+      M.noalias() += (w / (d * d)) * r * r.transpose();
+    });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k) {
+        const Vec<D>& r = walls->offset[k];
+        M.noalias() += (walls->weight[k] / r.squaredNorm()) * r * r.transpose();
+      }
+    double lowest;
+    if constexpr (D == 2) {
+      const double a = M(0, 0), b = M(0, 1), c = M(1, 1);
+      lowest = 0.5 * (a + c) - std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+    } else {
+      Eigen::SelfAdjointEigenSolver<Mat<3>> es;
+      es.computeDirect(M, Eigen::EigenvaluesOnly);
+      lowest = es.eigenvalues()(0);
+    }
+    if (lowest > threshold) {
+      C[i] = M.inverse();
+      return 0;
+    }
+    C[i] = (double(D) / model.n0) * Mat<D>::Identity();
+    return 1;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+}
+
+// Eq. 4 (and eq. 14, 33): <grad phi>_i = C_i sum (phi_j - phi_i) r_ij w_ij / r_ij^2, with the
+// virtual points' values phi_k = phi_source + pressure_offset_k.
+template <int D>
+inline Vec<D> gradient_at(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                          const VirtualPoints<D>* walls, const Mat<D>& C, const std::vector<double>& phi, std::size_t i) {
+  Vec<D> g = Vec<D>::Zero();
+  const double pi = phi[i];
+  for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double d, double w) {
+    g += ((phi[j] - pi) * w / (d * d)) * r;
+  });
+  if (walls)
+    for (int k = walls->begin(i); k < walls->end(i); ++k) {
+      const int src = walls->source[k];
+      const double pk = (src < 0 ? pi : phi[src]) + walls->pressure_offset[k];
+      const Vec<D>& r = walls->offset[k];
+      g += ((pk - pi) * walls->weight[k] / r.squaredNorm()) * r;
+    }
+  return C * g;
+}
+
+template <int D>
+void gradient(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+              const VirtualPoints<D>* walls, const std::vector<Mat<D>>& C, const std::vector<double>& phi,
+              std::vector<Vec<D>>& out) {
+  out.resize(pos.size());
+  parallel_for(pos.size(), [&](std::size_t i) { out[i] = gradient_at(model, pos, list, walls, C[i], phi, i); });
+}
+
+// Eq. 10: L_i = (2d / (lambda n0)) sum r_ij w_ij, virtual points included.
+template <int D>
+void laplacian_correction_vectors(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                                  const VirtualPoints<D>* walls, std::vector<Vec<D>>& L) {
+  L.resize(pos.size());
+  parallel_for(pos.size(), [&](std::size_t i) {
+    Vec<D> s = Vec<D>::Zero();
+    for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double, double w) { s += w * r; });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k) s += walls->weight[k] * walls->offset[k];
+    L[i] = model.laplacian_scale * s;
+  });
+}
+
+// Eq. 8 written per pair: <lap phi>_i = sum a_ij (phi_j - phi_i) with
+// a_ij = (2d/(lambda n0)) w_ij - L_i . C_i r_ij w_ij / r_ij^2 (refined) or the first term alone
+// (standard). The PPE matrix uses the same coefficients.
+template <int D>
+inline double laplacian_coefficient(double scale, double w, const Vec<D>& r, const Vec<D>* L, const Mat<D>* C) {
+  double a = scale * w;
+  if (L) a -= L->dot((*C) * r) * w / r.squaredNorm();
+  return a;
+}
+
+// Scalar Laplacian (eq. 8), fluid neighbours and virtual points. L and C may be empty for the
+// standard form.
+template <int D>
+void laplacian(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+               const VirtualPoints<D>* walls, const std::vector<Vec<D>>* L, const std::vector<Mat<D>>* C,
+               const std::vector<double>& phi, std::vector<double>& out) {
+  out.resize(pos.size());
+  const double scale = model.laplacian_scale;
+  parallel_for(pos.size(), [&](std::size_t i) {
+    const Vec<D>* Li = L ? &(*L)[i] : nullptr;
+    const Mat<D>* Ci = C ? &(*C)[i] : nullptr;
+    double s = 0.0;
+    for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double, double w) {
+      s += laplacian_coefficient<D>(scale, w, r, Li, Ci) * (phi[j] - phi[i]);
+    });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k) {
+        const int src = walls->source[k];
+        const double pk = (src < 0 ? phi[i] : phi[src]) + walls->pressure_offset[k];
+        s += laplacian_coefficient<D>(scale, walls->weight[k], walls->offset[k], Li, Ci) * (pk - phi[i]);
+      }
+    out[i] = s;
+  });
+}
+
+// Viscous term nu <lap u>_i (eq. 34) with the virtual velocities u_k of the no-slip wall.
+template <int D>
+void vector_laplacian(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                      const VirtualPoints<D>* walls, const std::vector<Vec<D>>* L, const std::vector<Mat<D>>* C,
+                      const std::vector<Vec<D>>& u, std::vector<Vec<D>>& out) {
+  out.resize(pos.size());
+  const double scale = model.laplacian_scale;
+  parallel_for(pos.size(), [&](std::size_t i) {
+    const Vec<D>* Li = L ? &(*L)[i] : nullptr;
+    const Mat<D>* Ci = C ? &(*C)[i] : nullptr;
+    Vec<D> s = Vec<D>::Zero();
+    for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double, double w) {
+      s += laplacian_coefficient<D>(scale, w, r, Li, Ci) * (u[j] - u[i]);
+    });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k)
+        s += laplacian_coefficient<D>(scale, walls->weight[k], walls->offset[k], Li, Ci) * (walls->velocity[k] - u[i]);
+    out[i] = s;
+  });
+}
+
+// Velocity divergence. Eq. 13 (corrected): div u_i = trace(C_i sum r_ij (u_j - u_i)^T w / r^2).
+// Eq. 24-25 (lattice): central differences of Shepard averages at r_i +- l0 e_a over i, its
+// neighbours and its virtual points; a side with no support takes u_i.
+template <int D>
+void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                const VirtualPoints<D>* walls, const std::vector<Mat<D>>& C, const std::vector<Vec<D>>& u,
+                std::vector<double>& out) {
+  out.resize(pos.size());
+  const double re = model.re, l0 = model.l0;
+  parallel_for(pos.size(), [&](std::size_t i) {
+    if (kind == Divergence::gradient) {
+      Mat<D> G = Mat<D>::Zero();
+      for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double d, double w) {
+        G.noalias() += (w / (d * d)) * r * (u[j] - u[i]).transpose();
+      });
+      if (walls)
+        for (int k = walls->begin(i); k < walls->end(i); ++k) {
+          const Vec<D>& r = walls->offset[k];
+          G.noalias() += (walls->weight[k] / r.squaredNorm()) * r * (walls->velocity[k] - u[i]).transpose();
+        }
+      out[i] = (C[i] * G).trace();
+      return;
+    }
+    double div = 0.0;
+    for (int a = 0; a < D; ++a) {
+      double side[2];
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        const Vec<D> x = pos[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
+        double wsum = kernel_weight((pos[i] - x).norm(), re);
+        double usum = wsum * u[i][a];
+        for (int s = list.begin(i); s < list.end(i); ++s) {
+          const int j = list.index[s];
+          const double w = kernel_weight((pos[j] - x).norm(), re);
+          wsum += w;
+          usum += w * u[j][a];
+        }
+        if (walls)
+          for (int k = walls->begin(i); k < walls->end(i); ++k) {
+            const double w = kernel_weight((pos[i] + walls->offset[k] - x).norm(), re);
+            wsum += w;
+            usum += w * walls->velocity[k][a];
+          }
+        side[sgn] = wsum > 0.0 ? usum / wsum : u[i][a];
+      }
+      div += (side[0] - side[1]) / (2.0 * l0);
+    }
+    out[i] = div;
+  });
+}
+
+// Eq. 21, collision model: for each approaching pair closer than collision_distance l0,
+// du_i = -(1 + b) ((u_i - u_rel) . n) n with u_rel the mass-weighted mean (equal densities here).
+// A wall contact acts as a partner moving with the wall. Returns the number of colliding particles.
+template <int D>
+std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& wallset, const std::vector<Vec<D>>& pos,
+                                      const std::vector<Vec<D>>& u, const NeighbourList& list,
+                                      const WallContacts<D>& contacts, std::vector<Vec<D>>& du) {
+  du.resize(pos.size());
+  const double dc = model.options.collision_distance * model.l0, dc2 = dc * dc;
+  const double f = 1.0 + model.options.collision_b;
+  return parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    Vec<D> d = Vec<D>::Zero();
+    for (int s = list.begin(i); s < list.end(i); ++s) {
+      const int j = list.index[s];
+      const Vec<D> rij = pos[j] - pos[i];
+      const double r2 = rij.squaredNorm();
+      if (r2 >= dc2 || r2 <= 0.0) continue;
+      const Vec<D> nr = rij / std::sqrt(r2);
+      const double approach = (u[i] - u[j]).dot(nr);  // > 0: closing in
+      if (approach > 0.0) d -= f * 0.5 * approach * nr;
+    }
+    for (int c = 0; c < contacts.count[i]; ++c) {
+      const WallContact<D>& ct = contacts.contact[i][c];
+      if (2.0 * ct.distance >= dc) continue;  // the mirror image of i is the partner
+      const double approach = (u[i] - wallset.velocity(ct.wall)).dot(ct.normal);
+      if (approach > 0.0) d -= f * approach * ct.normal;
+    }
+    du[i] = d;
+    return d.squaredNorm() > 0.0 ? 1 : 0;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+}
+
+// Eq. 22-23, artificial viscosity: <grad Q>_i = C_i sum Q_ij r_ij w / r^2 with the pair pressure
+// Q_ij = -alpha rho l0 c (u_ij . r_ij) / |r_ij| for approaching pairs (u_ij . r_ij < 0), else 0.
+// (The printed eq. 23 has the sign of an attraction; Q must be positive in compression.)
+template <int D>
+void artificial_viscosity_gradient(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                                   const VirtualPoints<D>* walls, const std::vector<Mat<D>>& C,
+                                   const std::vector<Vec<D>>& u, std::vector<Vec<D>>& out) {
+  out.resize(pos.size());
+  const double q = model.options.av_alpha * model.fluid.density * model.l0 * model.av_sound_speed;
+  parallel_for(pos.size(), [&](std::size_t i) {
+    Vec<D> g = Vec<D>::Zero();
+    auto pair = [&](const Vec<D>& r, double d, double w, const Vec<D>& uj) {
+      const double closing = (uj - u[i]).dot(r);
+      if (closing >= 0.0) return;
+      const double Q = -q * closing / d;
+      g += (Q * w / (d * d)) * r;
+    };
+    for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double d, double w) { pair(r, d, w, u[j]); });
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k)
+        pair(walls->offset[k], walls->offset[k].norm(), walls->weight[k], walls->velocity[k]);
+    out[i] = C[i] * g;
+  });
+}
+
+}  // namespace slosh::engine

@@ -1,0 +1,72 @@
+#pragma once
+// Options structs (STYLE.md, point 4): every tunable with its unit and the paper's default.
+// The scene parser fills these; the engine never sees TOML. validate() names the offending field.
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace slosh::engine {
+
+enum class Divergence { lattice, gradient };    // eq. 24-25 or eq. 13
+enum class Laplacian { standard, refined };     // eq. 8 without or with the L_i correction
+enum class PpeSolver { automatic, cg, bicgstab };
+enum class Preconditioner { jacobi, incomplete_cholesky, incomplete_lu };
+enum class InitialPressure { hydrostatic, zero };
+
+struct FluidOptions {
+  double density = 1000.0;              // kg/m^3
+  double kinematic_viscosity = 1.0e-6;  // m^2/s
+};
+
+struct ModelOptions {
+  // Resolution and time step.
+  double l0 = 0.01;           // m, initial particle spacing
+  double re_ratio = 2.1;      // re / l0 (paper: 2.1)
+  double neighbour_skin = 0.5;  // extra neighbour-list radius, in l0; the list is exact while no particle moves skin/2
+  double courant = 0.2;       // C in eq. 18
+  double dt_max = 0.0;        // s, upper bound of dt; 0 = C l0 / sqrt(2 g H) with H the initial fluid height
+  double viscous_dt_ratio = 0.125;  // dt <= ratio l0^2 / nu (explicit diffusion limit)
+
+  // Physics terms; a term switched off costs nothing.
+  bool viscosity = true;
+  bool collision = true;
+  bool artificial_viscosity = true;
+
+  // Pressure Poisson equation (eq. 12).
+  double gamma = 0.01;  // blending of the number-density source, 0.01 < gamma < 0.05 (Lee et al. 2011)
+  Divergence divergence = Divergence::lattice;
+  Laplacian ppe_laplacian = Laplacian::standard;
+  Laplacian viscous_laplacian = Laplacian::standard;
+  PpeSolver solver = PpeSolver::automatic;
+  Preconditioner preconditioner = Preconditioner::jacobi;
+  double ppe_tolerance = 1e-8;   // relative residual |Ax - b| / |b|
+  int ppe_max_iterations = 2000;
+  bool clamp_negative_pressure = true;  // P < 0 set to 0 after the solve (PNU-MPS practice, avoids tensile instability)
+
+  // Free surface (eq. 19-20): surface when n_i < beta1 n0 and N_i < beta2 N0.
+  double beta1 = 0.97;
+  double beta2 = 0.85;
+
+  // Collision model (eq. 21).
+  double collision_distance = 0.85;  // in l0
+  double collision_b = 0.1;          // restitution-like reconstruction parameter b
+
+  // Artificial viscosity (eq. 22-23).
+  double av_alpha = 0.01;
+  double av_sound_speed = 0.0;  // m/s; 0 = 10 sqrt(g H)
+
+  // Corrected gradient (eq. 4-7): fall back to the plain MPS gradient when the smallest eigenvalue of
+  // the moment matrix is below this fraction of its full-support value n0/d.
+  double gradient_fallback_ratio = 0.2;
+
+  // Walls.
+  std::string wall_model = "gstop";  // registry name
+  std::string stamp = "layered";     // G-StoP stamp: "layered" (lattice continued behind the wall) or "paper" (eq. 32)
+  double wall_guard_distance = 0.1;  // in l0: no particle comes closer to a wall than this
+};
+
+// Throws InputError naming the field and the constraint it breaks.
+void validate(const ModelOptions& m, const FluidOptions& f);
+
+}  // namespace slosh::engine

@@ -1,0 +1,152 @@
+// Eigen's own OpenMP sparse products open a parallel region per product; on two shared cores with
+// passive waiting that doubled the solve time (5.1 ms against 2.7 ms per solve at 2,400 unknowns),
+// so the solver runs serially here and the assembly uses the project's parallel seam.
+#define EIGEN_DONT_PARALLELIZE
+#include "engine/ppe.hpp"
+
+#include "core/parallel.hpp"
+#include "core/timer.hpp"
+#include "engine/operators.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+
+#include <algorithm>
+
+namespace slosh::engine {
+namespace {
+
+struct Entry {
+  int col;
+  double value;
+};
+
+template <class Solver>
+void run_solver(Solver& solver, const Eigen::SparseMatrix<double, Eigen::RowMajor>& A, const Eigen::VectorXd& b,
+                Eigen::VectorXd& x, const ModelOptions& o, PpeResult& result) {
+  solver.setTolerance(o.ppe_tolerance);
+  solver.setMaxIterations(o.ppe_max_iterations);
+  solver.compute(A);
+  x = solver.solveWithGuess(b, x);
+  result.iterations = static_cast<int>(solver.iterations());
+  result.residual = solver.error();
+  result.converged = solver.info() == Eigen::Success;
+}
+
+}  // namespace
+
+template <int D>
+PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::vector<Vec<D>>& pos,
+                                   const NeighbourList& list, const VirtualPoints<D>& walls,
+                                   const std::vector<std::uint8_t>& is_surface, const std::vector<double>& number_density,
+                                   const std::vector<double>& divergence, const std::vector<Vec<D>>* L,
+                                   const std::vector<Mat<D>>* C, std::vector<double>& pressure) {
+  PpeResult result;
+  Stopwatch watch;
+  const std::size_t n = pos.size();
+  const ModelOptions& o = model.options;
+  const double rho = model.fluid.density, n0 = model.n0, scale = model.laplacian_scale;
+
+  // Unknowns: every particle not on the free surface.
+  row_of_.resize(n);
+  particle_of_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    row_of_[i] = is_surface[i] ? -1 : static_cast<int>(particle_of_.size());
+    if (!is_surface[i]) particle_of_.push_back(static_cast<int>(i));
+  }
+  const std::size_t m = particle_of_.size();
+  result.unknowns = m;
+  bool has_foreign_sources = false;
+  for (int s : walls.source) has_foreign_sources |= (s >= 0);
+  result.symmetric = (L == nullptr) && !has_foreign_sources;
+
+  // One row of A = -lap and of b; entries merged by column and sorted, diagonal included.
+  auto build_row = [&](int row, std::vector<Entry>& entries, double& rhs) {
+    const std::size_t i = static_cast<std::size_t>(particle_of_[row]);
+    const Vec<D>* Li = L ? &(*L)[i] : nullptr;
+    const Mat<D>* Ci = C ? &(*C)[i] : nullptr;
+    entries.clear();
+    double diag = 0.0;
+    auto add = [&](int particle, double a) {
+      diag += a;
+      const int col = row_of_[particle];
+      if (col < 0) return;  // P = 0 on the surface
+      for (Entry& e : entries)
+        if (e.col == col) { e.value -= a; return; }
+      entries.push_back({col, -a});
+    };
+    for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double, double w) {
+      add(j, laplacian_coefficient<D>(scale, w, r, Li, Ci));
+    });
+    rhs = -((1.0 - o.gamma) * (rho / dt) * divergence[i] - o.gamma * (rho / (dt * dt)) * (number_density[i] - n0) / n0);
+    for (int k = walls.begin(i); k < walls.end(i); ++k) {
+      const double a = laplacian_coefficient<D>(scale, walls.weight[k], walls.offset[k], Li, Ci);
+      rhs += a * walls.pressure_offset[k];
+      if (walls.source[k] >= 0) add(walls.source[k], a);
+    }
+    entries.push_back({row, diag});
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.col < b.col; });
+  };
+
+  // Pass 1: row lengths. Pass 2: fill the compressed rows in place.
+  A_.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+  b_.resize(static_cast<Eigen::Index>(m));
+  std::vector<int> lengths(m + 1, 0);
+  parallel_for(m, [&](std::size_t row) {
+    thread_local std::vector<Entry> entries;
+    double rhs;
+    build_row(static_cast<int>(row), entries, rhs);
+    lengths[row + 1] = static_cast<int>(entries.size());
+  });
+  for (std::size_t r = 0; r < m; ++r) lengths[r + 1] += lengths[r];
+  A_.makeCompressed();
+  A_.resizeNonZeros(lengths[m]);
+  std::copy(lengths.begin(), lengths.end(), A_.outerIndexPtr());
+  parallel_for(m, [&](std::size_t row) {
+    thread_local std::vector<Entry> entries;
+    double rhs;
+    build_row(static_cast<int>(row), entries, rhs);
+    int at = lengths[row];
+    for (const Entry& e : entries) {
+      A_.innerIndexPtr()[at] = e.col;
+      A_.valuePtr()[at] = e.value;
+      ++at;
+    }
+    b_[static_cast<Eigen::Index>(row)] = rhs;
+  });
+  x_.resize(static_cast<Eigen::Index>(m));
+  for (std::size_t r = 0; r < m; ++r) x_[static_cast<Eigen::Index>(r)] = pressure[static_cast<std::size_t>(particle_of_[r])];
+  result.assembly_seconds = watch.seconds();
+  watch.restart();
+
+  if (m > 0) {
+    using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+    const bool use_cg = o.solver == PpeSolver::cg || (o.solver == PpeSolver::automatic && result.symmetric);
+    if (use_cg && o.preconditioner == Preconditioner::incomplete_cholesky) {
+      Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
+      run_solver(s, A_, b_, x_, o, result);
+    } else if (use_cg) {
+      Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> s;
+      run_solver(s, A_, b_, x_, o, result);
+    } else if (o.preconditioner == Preconditioner::incomplete_lu) {
+      Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> s;
+      run_solver(s, A_, b_, x_, o, result);
+    } else {
+      Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<double>> s;
+      run_solver(s, A_, b_, x_, o, result);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const int r = row_of_[i];
+    double p = r < 0 ? 0.0 : x_[r];
+    if (o.clamp_negative_pressure && p < 0.0) p = 0.0;
+    pressure[i] = p;
+  }
+  result.solve_seconds = watch.seconds();
+  return result;
+}
+
+template class PressureSolver<2>;
+template class PressureSolver<3>;
+
+}  // namespace slosh::engine

@@ -1,0 +1,50 @@
+#pragma once
+// Pressure Poisson equation, eq. 12 with the sign of NOTES.md:
+//   <lap P>_i = (1 - gamma) (rho/dt) div u*_i - gamma (rho/dt^2) (n*_i - n0)/n0,
+// with P = 0 on free-surface particles (Dirichlet) and the wall's virtual points entering through
+// their pressures P_k = P_source + offset (Neumann for G-StoP: a known value, moved to the right).
+// The matrix is assembled as A = -lap (positive definite for the standard Laplacian), in
+// compressed rows reused from step to step, and solved with Eigen's CG (symmetric) or BiCGSTAB,
+// warm-started from the previous pressure.
+#include "engine/model.hpp"
+#include "engine/neighbours.hpp"
+#include "engine/walls.hpp"
+
+#include <Eigen/SparseCore>
+
+#include <cstdint>
+#include <vector>
+
+namespace slosh::engine {
+
+struct PpeResult {
+  std::size_t unknowns = 0;
+  int iterations = 0;
+  double residual = 0.0;  // relative residual |Ax - b| / |b| reported by the solver
+  bool converged = true;
+  bool symmetric = true;
+  double assembly_seconds = 0.0;
+  double solve_seconds = 0.0;
+};
+
+template <int D>
+class PressureSolver {
+ public:
+  // pressure: in, the initial guess (previous step); out, P^{n+1} (surface particles 0).
+  PpeResult solve(const Model<D>& model, double dt, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                  const VirtualPoints<D>& walls, const std::vector<std::uint8_t>& is_surface,
+                  const std::vector<double>& number_density, const std::vector<double>& divergence,
+                  const std::vector<Vec<D>>* L, const std::vector<Mat<D>>* C, std::vector<double>& pressure);
+
+  // The last assembled system, for tests.
+  const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
+  const Eigen::VectorXd& rhs() const { return b_; }
+
+ private:
+  Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
+  Eigen::VectorXd b_, x_;
+  std::vector<int> row_of_;  // particle -> row, -1 on the free surface
+  std::vector<int> particle_of_;
+};
+
+}  // namespace slosh::engine

@@ -1,0 +1,25 @@
+#pragma once
+// Initial fluid particles on a simple-cubic lattice of spacing l0.
+#include "engine/walls.hpp"
+
+#include <vector>
+
+namespace slosh::engine {
+
+struct FluidRegion {
+  enum class Kind { box, tank };
+  Kind kind = Kind::tank;
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();  // m, box corners (z ignored in 2D)
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  double fill_height = 0.0;  // m, tank fill: the height along -gravity (up . x) up to which it is filled
+};
+
+// Lattice points at min + (i + 1/2) l0: fills a box (every point must lie inside the tank) or the
+// tank's interior below fill_height. Points closer than l0/2 to any wall (an inner baffle) are
+// left out. Throws InputError when the box leaves the tank or nothing can be seeded.
+// free_surface_level receives the nominal height (up . x) of the free surface.
+template <int D>
+std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& region, double l0, const Vec<D>& up,
+                               double& free_surface_level);
+
+}  // namespace slosh::engine

@@ -1,0 +1,228 @@
+#include "engine/simulation.hpp"
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "engine/operators.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace slosh::engine {
+namespace {
+// The domain is the walls' bounding box widened by this many re on every side: a particle beyond
+// it has left the tank (open tanks included: splashes above the rim stay within).
+constexpr double kDomainMarginRe = 4.0;
+}  // namespace
+
+template <int D>
+Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles)
+    : model_(std::move(model)), walls_(std::move(walls)), particles_(std::move(particles)),
+      wall_model_(make_wall_model<D>(model_.options.wall_model)) {
+  const geometry::Aabb box = walls_.bounds();
+  const double margin = kDomainMarginRe * model_.re;
+  Vec<D> lo = from3<D>(box.min), hi = from3<D>(box.max);
+  for (const Vec<D>& p : particles_.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  domain_lo_ = lo - Vec<D>::Constant(margin);
+  domain_hi_ = hi + Vec<D>::Constant(margin);
+  grid_.setup(domain_lo_, domain_hi_, model_.list_radius);
+  contacts_.resize(particles_.size());
+  contacts_.invalidate();
+  query_walls(particles_.position);
+}
+
+template <int D>
+void Simulation<D>::query_walls(const std::vector<Vec<D>>& positions) {
+  ScopedTimer t(times_.wall_queries);
+  const WallQueryStats s = update_contacts(walls_, model_, positions, contacts_);
+  query_totals_.queries += s.queries;
+  query_totals_.skipped += s.skipped;
+}
+
+template <int D>
+void Simulation<D>::build_neighbours() {
+  ScopedTimer t(times_.neighbours);
+  grid_.build(particles_.position);
+  build_neighbour_list(grid_, particles_.position, model_.list_radius, list_);
+  list_positions_ = particles_.position;
+}
+
+template <int D>
+StepReport Simulation<D>::step(double dt_limit) {
+  StepReport report;
+  const std::size_t n = particles_.size();
+  auto& pos = particles_.position;
+  auto& vel = particles_.velocity;
+  const ModelOptions& o = model_.options;
+  const double rho = model_.fluid.density, nu = model_.fluid.kinematic_viscosity;
+
+  // 1. Time step (eq. 18) with its bounds.
+  const double vmax = std::sqrt(parallel_reduce(n, 0.0, [&](std::size_t i) { return vel[i].squaredNorm(); },
+                                                [](double a, double b) { return std::max(a, b); }));
+  double dt = model_.dt_max;
+  report.bound = DtBound::maximum;
+  if (vmax > 0.0 && o.courant * model_.l0 / vmax < dt) { dt = o.courant * model_.l0 / vmax; report.bound = DtBound::courant; }
+  if (nu > 0.0 && o.viscosity && o.viscous_dt_ratio * model_.l0 * model_.l0 / nu < dt) {
+    dt = o.viscous_dt_ratio * model_.l0 * model_.l0 / nu;
+    report.bound = DtBound::viscous;
+  }
+  if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::end_time; }
+  report.dt = dt;
+
+  // 2. Neighbours at r^n; wall contacts at r^n come from the end of the previous step.
+  build_neighbours();
+  old_position_ = pos;
+  const Vec<D> g = model_.gravity;
+  const std::vector<Vec<D>>* Lp = nullptr;
+  const std::vector<Mat<D>>* Cp = nullptr;
+
+  // 3. Explicit stage.
+  {
+    const bool viscous = o.viscosity && nu > 0.0;
+    if (viscous) {
+      {
+        ScopedTimer t(times_.wall_terms);
+        wall_model_->build(model_, walls_, pos, list_, contacts_, virtual_);
+        wall_model_->set_velocities(model_, walls_, pos, vel, list_, contacts_, virtual_);
+      }
+      ScopedTimer t(times_.explicit_terms);
+      if (o.viscous_laplacian == Laplacian::refined) {
+        correction_matrices(model_, pos, list_, &virtual_, C_);
+        laplacian_correction_vectors(model_, pos, list_, &virtual_, L_);
+        Lp = &L_;
+        Cp = &C_;
+      }
+      vector_laplacian(model_, pos, list_, &virtual_, Lp, Cp, vel, vec_a_);
+    }
+    ScopedTimer t(times_.explicit_terms);
+    parallel_for(n, [&](std::size_t i) {
+      Vec<D> acc = g;
+      if (viscous) acc += nu * vec_a_[i];
+      vel[i] += dt * acc;
+      pos[i] += dt * vel[i];
+    });
+  }
+
+  // 4. Collision model at r*.
+  if (o.collision) {
+    ScopedTimer t(times_.collision);
+    report.collisions = collision_velocity_change(model_, walls_, pos, vel, list_, contacts_, vec_b_);
+    parallel_for(n, [&](std::size_t i) {
+      vel[i] += vec_b_[i];
+      pos[i] += dt * vec_b_[i];
+    });
+  }
+
+  // 5. Walls at r*: guard the explicit move, then contacts and virtual points.
+  {
+    ScopedTimer t(times_.guard);
+    const GuardStats gs = stop_crossings(walls_, model_, contacts_, old_position_, pos, vel);
+    report.guard.crossings_stopped += gs.crossings_stopped;
+    report.guard.reverted += gs.reverted;
+  }
+  query_walls(pos);
+  {
+    // The neighbour list stays exact while nobody moved more than half the skin since its build.
+    const double moved = std::sqrt(parallel_reduce(n, 0.0, [&](std::size_t i) { return (pos[i] - list_positions_[i]).squaredNorm(); },
+                                                   [](double a, double b) { return std::max(a, b); }));
+    if (moved > 0.5 * o.neighbour_skin * model_.l0) {
+      build_neighbours();
+      report.list_rebuilt = true;
+    }
+  }
+  {
+    ScopedTimer t(times_.wall_terms);
+    wall_model_->build(model_, walls_, pos, list_, contacts_, virtual_);
+    wall_model_->set_velocities(model_, walls_, pos, vel, list_, contacts_, virtual_);
+  }
+
+  // 6. Number density, free surface, divergence, PPE.
+  {
+    ScopedTimer t(times_.operators);
+    number_density(model_, pos, list_, &virtual_, particles_.number_density, count_);
+    const double n_limit = o.beta1 * model_.n0, count_limit = o.beta2 * model_.count0;
+    report.surface_particles = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
+      const bool surface = particles_.number_density[i] < n_limit && count_[i] < count_limit;
+      particles_.is_surface[i] = surface ? 1 : 0;
+      return surface ? 1 : 0;
+    }, [](std::size_t a, std::size_t b) { return a + b; });
+    report.gradient_fallbacks = correction_matrices(model_, pos, list_, &virtual_, C_);
+    Lp = nullptr;
+    Cp = nullptr;
+    if (o.ppe_laplacian == Laplacian::refined) {
+      laplacian_correction_vectors(model_, pos, list_, &virtual_, L_);
+      Lp = &L_;
+      Cp = &C_;
+    }
+    divergence(model_, o.divergence, pos, list_, &virtual_, C_, vel, divergence_);
+  }
+  report.ppe = ppe_.solve(model_, dt, pos, list_, virtual_, particles_.is_surface, particles_.number_density,
+                          divergence_, Lp, Cp, particles_.pressure);
+  times_.ppe_assembly += report.ppe.assembly_seconds;
+  times_.ppe_solve += report.ppe.solve_seconds;
+
+  // 7. Correction: u^c = -(dt/rho) (grad P + grad Q); u^{n+1} = u* + u^c; r^{n+1} = r* + dt u^c.
+  {
+    ScopedTimer t(times_.correction);
+    gradient(model_, pos, list_, &virtual_, C_, particles_.pressure, vec_a_);
+    const bool av = o.artificial_viscosity && o.av_alpha > 0.0;
+    if (av) artificial_viscosity_gradient(model_, pos, list_, &virtual_, C_, vel, vec_b_);
+    mid_position_ = pos;
+    parallel_for(n, [&](std::size_t i) {
+      Vec<D> grad = vec_a_[i];
+      if (av) grad += vec_b_[i];
+      const Vec<D> uc = (-dt / rho) * grad;
+      vel[i] += uc;
+      pos[i] += dt * uc;
+    });
+  }
+
+  // 8. Guard the correction move, contacts at r^{n+1} (kept for the next step), state check.
+  {
+    ScopedTimer t(times_.guard);
+    const GuardStats gs = stop_crossings(walls_, model_, contacts_, mid_position_, pos, vel);
+    report.guard.crossings_stopped += gs.crossings_stopped;
+    report.guard.reverted += gs.reverted;
+  }
+  query_walls(pos);
+  {
+    ScopedTimer t(times_.guard);
+    const GuardStats gs = keep_clearance(walls_, model_, old_position_, pos, vel, contacts_);
+    report.guard.pushed_out += gs.pushed_out;
+    report.guard.reverted += gs.reverted;
+  }
+  {
+    ScopedTimer t(times_.checks);
+    report.lost = check_state(report.problem);
+  }
+  time_ += dt;
+  ++steps_;
+  return report;
+}
+
+template <int D>
+std::size_t Simulation<D>::check_state(std::string& problem) const {
+  const auto& pos = particles_.position;
+  const auto& vel = particles_.velocity;
+  const std::size_t bad = parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    const bool finite = pos[i].allFinite() && vel[i].allFinite() && std::isfinite(particles_.pressure[i]);
+    const bool inside = (pos[i].array() >= domain_lo_.array()).all() && (pos[i].array() <= domain_hi_.array()).all();
+    return (finite && inside) ? 0 : 1;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+  if (bad > 0) {
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      const bool finite = pos[i].allFinite() && vel[i].allFinite() && std::isfinite(particles_.pressure[i]);
+      const bool inside = (pos[i].array() >= domain_lo_.array()).all() && (pos[i].array() <= domain_hi_.array()).all();
+      if (finite && inside) continue;
+      problem = fmt::format("particle {} at ({}) with velocity ({}) m/s and pressure {} Pa {} in step {} (t = {:.6f} s)", i,
+                            fmt::join(pos[i].data(), pos[i].data() + D, ", "), fmt::join(vel[i].data(), vel[i].data() + D, ", "),
+                            particles_.pressure[i], finite ? "left the domain" : "became non-finite", steps_ + 1, time_);
+      break;
+    }
+  }
+  return bad;
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+
+}  // namespace slosh::engine

@@ -1,0 +1,92 @@
+#pragma once
+// One enhanced PNU-MPS time step (section 2.5 of the paper) over the model, the state and a
+// workspace that grows only when the particle count grows:
+//   1. dt from the Courant condition (eq. 18), bounded by dt_max and the viscous limit;
+//   2. cell list and neighbour list at r^n (one list for every operator in the step);
+//   3. explicit stage (eq. 11): u* = u^n + dt (nu lap u + g), r* = r^n + dt u*;
+//   4. collision model at r* (eq. 21);
+//   5. walls at r*: contacts, virtual points (G-StoP or another registered model);
+//   6. n*, free surface (eq. 19-20), divergence (eq. 13 or 24-25), PPE (eq. 12);
+//   7. correction (eq. 14-17) with the artificial viscosity (eq. 22-23);
+//   8. penetration guard and state check (NaN, particles outside the domain).
+#include "engine/neighbours.hpp"
+#include "engine/particles.hpp"
+#include "engine/ppe.hpp"
+#include "engine/walls.hpp"
+
+#include <memory>
+#include <string>
+
+namespace slosh::engine {
+
+struct PhaseTimes {  // s, accumulated over the run
+  double neighbours = 0, wall_queries = 0, wall_terms = 0, explicit_terms = 0, collision = 0;
+  double operators = 0, ppe_assembly = 0, ppe_solve = 0, correction = 0, guard = 0, checks = 0;
+  double total() const {
+    return neighbours + wall_queries + wall_terms + explicit_terms + collision + operators + ppe_assembly + ppe_solve +
+           correction + guard + checks;
+  }
+};
+
+enum class DtBound { courant, maximum, viscous, end_time };
+
+struct StepReport {
+  double dt = 0;
+  DtBound bound = DtBound::maximum;
+  PpeResult ppe;
+  std::size_t surface_particles = 0;
+  std::size_t gradient_fallbacks = 0;
+  std::size_t collisions = 0;
+  GuardStats guard;
+  std::size_t lost = 0;       // particles that left the domain or became non-finite this step
+  std::string problem;        // first bad particle, when lost > 0
+  bool list_rebuilt = false;  // the Verlet bound forced a second neighbour build in the step
+};
+
+template <int D>
+class Simulation {
+ public:
+  Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles);
+
+  // Advances by one step of at most dt_limit (s). The runner does not shorten the last step to
+  // land on the end time: the number-density source scales as 1/dt^2, so a short step spikes P.
+  StepReport step(double dt_limit);
+
+  double time() const { return time_; }
+  std::size_t steps() const { return steps_; }
+  const Model<D>& model() const { return model_; }
+  const WallSet<D>& walls() const { return walls_; }
+  const ParticleSet<D>& particles() const { return particles_; }
+  ParticleSet<D>& particles() { return particles_; }
+  const PhaseTimes& phase_times() const { return times_; }
+  const WallQueryStats& wall_query_totals() const { return query_totals_; }
+
+ private:
+  void query_walls(const std::vector<Vec<D>>& positions);
+  void build_neighbours();
+  std::size_t check_state(std::string& problem) const;
+
+  Model<D> model_;
+  WallSet<D> walls_;
+  ParticleSet<D> particles_;
+  std::unique_ptr<WallModel<D>> wall_model_;
+  PressureSolver<D> ppe_;
+  double time_ = 0.0;
+  std::size_t steps_ = 0;
+  PhaseTimes times_;
+  WallQueryStats query_totals_;
+  Vec<D> domain_lo_, domain_hi_;
+
+  // Workspace (STYLE.md, point 1).
+  CellGrid<D> grid_;
+  NeighbourList list_;
+  std::vector<Vec<D>> list_positions_;  // positions when the list was built
+  WallContacts<D> contacts_;
+  VirtualPoints<D> virtual_;
+  std::vector<Vec<D>> old_position_, mid_position_, vec_a_, vec_b_, L_;
+  std::vector<Mat<D>> C_;
+  std::vector<double> divergence_;
+  std::vector<int> count_;
+};
+
+}  // namespace slosh::engine

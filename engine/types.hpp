@@ -1,0 +1,34 @@
+#pragma once
+// Fixed-size vector types of the engine, templated on the space dimension D (2 or 3), and the
+// MPS kernel (eq. 3).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace slosh::engine {
+
+template <int D>
+using Vec = Eigen::Matrix<double, D, 1>;
+template <int D>
+using Mat = Eigen::Matrix<double, D, D>;
+
+// Eq. 3: w(r) = (1 - r/re)^3 (1 + r/re)^3 = (1 - (r/re)^2)^3 for r < re, else 0.
+// Finite at r = 0 (w = 1), and w, w', w'' vanish at re.
+inline double kernel_weight(double r, double re) {
+  if (r >= re) return 0.0;
+  const double s = 1.0 - (r / re) * (r / re);
+  return s * s * s;
+}
+
+// Lift a D-vector to 3D (z = 0 in 2D) and back, for geometry queries and output.
+template <int D>
+inline Eigen::Vector3d to3(const Vec<D>& v) {
+  if constexpr (D == 3) return v;
+  else return Eigen::Vector3d(v.x(), v.y(), 0.0);
+}
+template <int D>
+inline Vec<D> from3(const Eigen::Vector3d& v) {
+  if constexpr (D == 3) return v;
+  else return Vec<D>(v.x(), v.y());
+}
+
+}  // namespace slosh::engine

@@ -1,0 +1,354 @@
+#include "engine/walls.hpp"
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+namespace slosh::engine {
+namespace {
+
+// Two contacts belong to the same wall plane when their face normals (oriented towards the
+// particle) differ by less than this angle: a curved wall faceted into small triangles stays one
+// wall, while the two faces of a corner down to a 15-degree wedge stay two.
+const double kSameWallCos = std::cos(25.0 * M_PI / 180.0);
+// A candidate whose closest point lies on or behind an accepted wall's plane (within this
+// fraction of l0, round-off only) is a neighbouring facet of that wall, not a wall of its own.
+constexpr double kPlaneToleranceRatio = 1e-9;
+// Candidates kept per wall and per query; more than enough for meshes a few times finer than l0.
+constexpr int kCandidatesPerWall = 48;
+
+struct TaggedCandidate {
+  geometry::WallCandidate c;
+  int wall;
+};
+
+}  // namespace
+
+template <int D>
+void WallSet<D>::add(std::string name, std::unique_ptr<geometry::WallIndex> index, bool is_closed) {
+  walls_.push_back(Wall{std::move(name), std::move(index), is_closed});
+}
+
+template <int D>
+geometry::Aabb WallSet<D>::bounds() const {
+  geometry::Aabb box;
+  for (const Wall& w : walls_) {
+    const geometry::Aabb b = w.index->bounds();
+    box.extend(b.min);
+    box.extend(b.max);
+  }
+  return box;
+}
+
+template <int D>
+bool WallSet<D>::is_inside_tank(const Vec<D>& p) const {
+  bool any_closed = false;
+  for (const Wall& w : walls_) {
+    if (!w.is_closed) continue;
+    any_closed = true;
+    if (w.index->contains(to3<D>(p))) return true;
+  }
+  return !any_closed;
+}
+
+template <int D>
+void WallContacts<D>::resize(std::size_t n) {
+  contact.resize(n);
+  count.resize(n, 0);
+  clearance.resize(n, 0.0);
+  anchor.resize(n, Vec<D>::Zero());
+}
+
+template <int D>
+void WallContacts<D>::invalidate() {
+  std::fill(clearance.begin(), clearance.end(), 0.0);
+}
+
+template <int D>
+WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
+                               WallContacts<D>& contacts) {
+  const std::size_t n = positions.size();
+  const double re = model.re;
+  const double query_radius = model.list_radius;  // larger than re, so a bound lasts several steps
+  const double tol = kPlaneToleranceRatio * model.l0;
+  const std::size_t queried = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    const Vec<D>& p = positions[i];
+    const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm();
+    if (bound > re) {
+      contacts.count[i] = 0;
+      return 0;
+    }
+    // Gather the nearest candidates of every wall, nearest first.
+    TaggedCandidate all[kMaxContacts * kCandidatesPerWall];
+    geometry::WallCandidate buffer[kCandidatesPerWall];
+    int total = 0;
+    double nearest = query_radius;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const int found = walls.index(w).query_within(to3<D>(p), query_radius, buffer);
+      for (int k = 0; k < found && total < kMaxContacts * kCandidatesPerWall; ++k)
+        all[total++] = {buffer[k], static_cast<int>(w)};
+    }
+    std::sort(all, all + total, [](const TaggedCandidate& a, const TaggedCandidate& b) { return a.c.distance < b.c.distance; });
+    if (total > 0) nearest = all[0].c.distance;
+    contacts.clearance[i] = nearest;
+    contacts.anchor[i] = p;
+    // One contact per distinct wall plane.
+    int accepted = 0;
+    Vec<D> accepted_face[kMaxContacts];
+    for (int k = 0; k < total && accepted < kMaxContacts; ++k) {
+      const auto& c = all[k].c;
+      if (c.distance >= re) break;
+      const Vec<D> to_wall = from3<D>(c.point) - p;
+      const Vec<D> face = from3<D>(c.face_normal);
+      const Vec<D> unit = c.distance > tol ? Vec<D>(to_wall / c.distance) : Vec<D>(-face);
+      bool is_new_wall = true;
+      for (int a = 0; a < accepted && is_new_wall; ++a) {
+        const WallContact<D>& ca = contacts.contact[i][a];
+        if (face.dot(accepted_face[a]) > kSameWallCos) is_new_wall = false;
+        else if (c.distance * unit.dot(ca.normal) - ca.distance > -tol) is_new_wall = false;
+      }
+      if (!is_new_wall) continue;
+      contacts.contact[i][accepted] = WallContact<D>{unit, c.distance, all[k].wall};
+      accepted_face[accepted] = face;
+      ++accepted;
+    }
+    contacts.count[i] = static_cast<std::uint8_t>(accepted);
+    return 1;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+  return WallQueryStats{queried, n - queried};
+}
+
+namespace {
+
+template <int D>
+bool first_crossing_any(const WallSet<D>& walls, const Vec<D>& from, const Vec<D>& to, double& t, Vec<D>& normal) {
+  bool found = false;
+  t = 2.0;
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    double tw;
+    Eigen::Vector3d nw;
+    if (walls.index(w).first_crossing(to3<D>(from), to3<D>(to), tw, nw) && tw < t) {
+      t = tw;
+      normal = from3<D>(nw);
+      found = true;
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+template <int D>
+GuardStats stop_crossings(const WallSet<D>& walls, const Model<D>& model, const WallContacts<D>& contacts,
+                          const std::vector<Vec<D>>& old_positions, std::vector<Vec<D>>& positions,
+                          std::vector<Vec<D>>& velocities) {
+  const double guard = model.options.wall_guard_distance * model.l0;
+  std::atomic<std::size_t> stopped{0}, reverted{0};
+  parallel_for(positions.size(), [&](std::size_t i) {
+    const Vec<D> disp = positions[i] - old_positions[i];
+    const double reach = disp.norm();
+    const double bound = contacts.clearance[i] - (old_positions[i] - contacts.anchor[i]).norm();
+    if (bound > reach + guard) return;  // cannot reach any wall in this move
+    double t;
+    Vec<D> nf;
+    if (!first_crossing_any(walls, old_positions[i], positions[i], t, nf)) return;
+    stopped.fetch_add(1, std::memory_order_relaxed);
+    positions[i] = old_positions[i] + t * disp + guard * nf;  // nf points back to the particle's side
+    const double vn = velocities[i].dot(nf);
+    if (vn < 0.0) velocities[i] -= vn * nf;
+    double t2;
+    Vec<D> n2;
+    if (first_crossing_any(walls, old_positions[i], positions[i], t2, n2)) {
+      positions[i] = old_positions[i];
+      velocities[i].setZero();
+      reverted.fetch_add(1, std::memory_order_relaxed);
+    }
+  });
+  return GuardStats{stopped.load(), 0, reverted.load()};
+}
+
+template <int D>
+GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& old_positions,
+                          std::vector<Vec<D>>& positions, std::vector<Vec<D>>& velocities, WallContacts<D>& contacts) {
+  const double guard = model.options.wall_guard_distance * model.l0;
+  std::atomic<std::size_t> pushed{0}, reverted{0};
+  parallel_for(positions.size(), [&](std::size_t i) {
+    bool moved = false;
+    Vec<D> target = positions[i];
+    for (int c = 0; c < contacts.count[i]; ++c) {
+      const WallContact<D>& ct = contacts.contact[i][c];
+      if (ct.distance >= guard) continue;
+      target -= (guard - ct.distance) * ct.normal;
+      const double vn = velocities[i].dot(ct.normal);  // > 0: approaching this wall
+      if (vn > 0.0) velocities[i] -= vn * ct.normal;
+      moved = true;
+    }
+    if (!moved) return;
+    pushed.fetch_add(1, std::memory_order_relaxed);
+    double t;
+    Vec<D> nf;
+    if (first_crossing_any(walls, old_positions[i], target, t, nf)) {
+      target = old_positions[i];
+      velocities[i].setZero();
+      reverted.fetch_add(1, std::memory_order_relaxed);
+    }
+    positions[i] = target;
+    contacts.clearance[i] = 0.0;  // contacts are stale: query again
+  });
+  if (pushed.load() > 0) update_contacts(walls, model, positions, contacts);
+  return GuardStats{0, pushed.load(), reverted.load()};
+}
+
+template <int D>
+Mat<D> stamp_frame(const Vec<D>& n) {
+  Mat<D> R;
+  if constexpr (D == 2) {
+    R << n.x(), -n.y(), n.y(), n.x();
+  } else {
+    const Vec<3> ex = Vec<3>::UnitX();
+    const Vec<3> axis = ex.cross(n);
+    const double s = axis.norm(), c = n.x();
+    if (s < 1e-12) {
+      // n = +e_x: identity; n = -e_x: a half turn about e_z.
+      R = (c > 0.0) ? Mat<3>::Identity() : Mat<3>(Eigen::Vector3d(-1.0, -1.0, 1.0).asDiagonal());
+    } else {
+      const Vec<3> k = axis / s;
+      Mat<3> K;
+      K << 0, -k.z(), k.y(), k.z(), 0, -k.x(), -k.y(), k.x(), 0;
+      R = c * Mat<3>::Identity() + s * K + (1.0 - c) * k * k.transpose();
+    }
+  }
+  return R;
+}
+
+namespace {
+
+// G-StoP (Shin & Park 2023, section 3.3): a lattice of virtual wall particles stamped behind the
+// nearest polygon of each contact. "paper": the 3x3 (3 in 2D) lattice of eq. 32 in the plane that
+// mirrors i through the wall, r_k - r_i = 2 n_i + l0 (a t1 + b t2). "layered": the fluid lattice
+// continued behind the wall in wall-parallel layers at depths (0.5 + m) l0, so that particles 1-2 l0
+// from the wall also see a full support. Virtual pressure (eq. 33): P_k = P_i + rho (g - a_wall).(r_k - r_i).
+template <int D>
+class GStoP final : public WallModel<D> {
+ public:
+  const char* name() const override { return "gstop"; }
+
+  int points_per_contact(const Model<D>& model) const override {
+    if (model.options.stamp == "paper") return D == 2 ? 3 : 9;
+    const int layers = layer_count(model), half = lateral_reach(model);
+    const int side = 2 * half + 1;
+    return layers * (D == 2 ? side : side * side);
+  }
+
+  void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
+             const NeighbourList&, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
+    const std::size_t n = positions.size();
+    const int per_contact = points_per_contact(model);
+    out.offsets.resize(n + 1);
+    out.count.resize(n);
+    out.offsets[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) out.offsets[i + 1] = out.offsets[i] + contacts.count[i] * per_contact;
+    const std::size_t capacity = static_cast<std::size_t>(out.offsets[n]);
+    for (auto* v : {&out.offset, &out.mirror, &out.velocity}) v->resize(capacity);
+    out.weight.resize(capacity);
+    out.source.resize(capacity);
+    out.pressure_offset.resize(capacity);
+    out.contact.resize(capacity);
+    const bool paper = model.options.stamp == "paper";
+    const int layers = paper ? 1 : layer_count(model);
+    const int half = paper ? 1 : lateral_reach(model);
+    const double l0 = model.l0, re = model.re, rho = model.fluid.density;
+    parallel_for(n, [&](std::size_t i) {
+      int k = out.offsets[i];
+      const auto& cs = contacts.contact[i];
+      for (int c = 0; c < contacts.count[i]; ++c) {
+        const Vec<D>& nh = cs[c].normal;
+        const double d = cs[c].distance;
+        const Mat<D> frame = stamp_frame<D>(nh);
+        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall);
+        const int bmax = (D == 3) ? half : 0;
+        for (int m = 0; m < layers; ++m)
+          for (int a = -half; a <= half; ++a)
+            for (int b = -bmax; b <= bmax; ++b) {
+              Vec<D> lateral = a * l0 * frame.col(1);
+              if constexpr (D == 3) lateral += b * l0 * frame.col(2);
+              const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
+              const Vec<D> off = depth * nh + lateral;
+              const double w = kernel_weight(off.norm(), re);
+              if (w <= 0.0) continue;
+              bool covered = false;  // behind an earlier (nearer) contact's plane: already stamped there
+              for (int e = 0; e < c && !covered; ++e) covered = off.dot(cs[e].normal) > cs[e].distance;
+              if (covered) continue;
+              out.offset[k] = off;
+              out.mirror[k] = off - 2.0 * (off.dot(nh) - d) * nh;  // reflection through the wall plane (eq. 35)
+              out.weight[k] = w;
+              out.source[k] = -1;
+              out.pressure_offset[k] = rho * g_apparent.dot(off);
+              out.velocity[k].setZero();
+              out.contact[k] = static_cast<std::int8_t>(c);
+              ++k;
+            }
+      }
+      out.count[i] = k - out.offsets[i];
+    });
+  }
+
+  void set_velocities(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
+                      const std::vector<Vec<D>>& velocities, const NeighbourList& list,
+                      const WallContacts<D>& contacts, VirtualPoints<D>& pts) const override {
+    const double re = model.re;
+    parallel_for(positions.size(), [&](std::size_t i) {
+      for (int k = pts.begin(i); k < pts.end(i); ++k) {
+        // Shepard average of the fluid velocity at the mirror point (eq. 36, normalised as eq. 25).
+        const Vec<D> x = positions[i] + pts.mirror[k];
+        double wsum = kernel_weight((positions[i] - x).norm(), re);
+        Vec<D> usum = wsum * velocities[i];
+        for (int s = list.begin(i); s < list.end(i); ++s) {
+          const int j = list.index[s];
+          const double w = kernel_weight((positions[j] - x).norm(), re);
+          wsum += w;
+          usum += w * velocities[j];
+        }
+        const Vec<D> u_fluid = wsum > 0.0 ? Vec<D>(usum / wsum) : velocities[i];
+        const Vec<D> u_wall = walls.velocity(contacts.contact[i][pts.contact[k]].wall);
+        pts.velocity[k] = 2.0 * u_wall - u_fluid;  // no-slip reflection: the mean of u_k and u(r_k') is u_wall
+      }
+    });
+  }
+
+ private:
+  static int layer_count(const Model<D>& m) { return static_cast<int>(std::ceil(m.re / m.l0 - 0.5)); }
+  static int lateral_reach(const Model<D>& m) { return static_cast<int>(std::floor(m.re / m.l0)); }
+};
+
+}  // namespace
+
+std::vector<std::string> wall_model_names() { return {"gstop"}; }
+
+template <int D>
+std::unique_ptr<WallModel<D>> make_wall_model(const std::string& name) {
+  if (name == "gstop") return std::make_unique<GStoP<D>>();
+  std::string known;
+  for (const auto& k : wall_model_names()) known += (known.empty() ? "" : ", ") + k;
+  throw InputError(fmt::format("simulation.wall_model = \"{}\" is unknown; known wall models: {}", name, known));
+}
+
+template class WallSet<2>;
+template class WallSet<3>;
+template struct WallContacts<2>;
+template struct WallContacts<3>;
+template WallQueryStats update_contacts<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, WallContacts<2>&);
+template WallQueryStats update_contacts<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, WallContacts<3>&);
+template GuardStats stop_crossings<2>(const WallSet<2>&, const Model<2>&, const WallContacts<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&);
+template GuardStats stop_crossings<3>(const WallSet<3>&, const Model<3>&, const WallContacts<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&);
+template GuardStats keep_clearance<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&, WallContacts<2>&);
+template GuardStats keep_clearance<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&, WallContacts<3>&);
+template Mat<2> stamp_frame<2>(const Vec<2>&);
+template Mat<3> stamp_frame<3>(const Vec<3>&);
+template std::unique_ptr<WallModel<2>> make_wall_model<2>(const std::string&);
+template std::unique_ptr<WallModel<3>> make_wall_model<3>(const std::string&);
+
+}  // namespace slosh::engine

@@ -1,0 +1,144 @@
+#pragma once
+// Walls in the engine: the scene's wall set, each particle's wall contacts (closest points on the
+// polygons within re, found by the geometry index), the penetration guard, and the wall models
+// that turn contacts into virtual wall points for the operators.
+//
+// A wall model contributes to the operators only through VirtualPoints: a virtual point k of
+// particle i sits at r_i + offset_k, carries the pressure P_k = P_source + pressure_offset_k and
+// the velocity u_k. G-StoP sources its points from i itself (eq. 33: P_k - P_i is the hydrostatic
+// Neumann value, known); a mirror model such as ERP sources them from fluid particles j. The
+// operators and the PPE never ask which model is active (STYLE.md, point 3).
+#include "engine/model.hpp"
+#include "engine/neighbours.hpp"
+#include "geometry/wall_index.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace slosh::engine {
+
+// A particle touches at most this many distinct walls (three planes meet at a box corner; one more
+// for a corner next to a baffle). Further contacts are dropped, nearest kept.
+constexpr int kMaxContacts = 4;
+
+template <int D>
+struct WallContact {
+  Vec<D> normal;    // unit vector from the particle to its closest point on the wall
+  double distance;  // m, distance to that point
+  int wall;         // index into the WallSet
+};
+
+template <int D>
+class WallSet {
+ public:
+  void add(std::string name, std::unique_ptr<geometry::WallIndex> index, bool is_closed);
+  std::size_t size() const { return walls_.size(); }
+  const std::string& name(std::size_t w) const { return walls_[w].name; }
+  const geometry::WallIndex& index(std::size_t w) const { return *walls_[w].index; }
+  bool is_closed(std::size_t w) const { return walls_[w].is_closed; }
+  // Rigid-wall kinematics at the current time (walls at rest until the motion module sets them).
+  Vec<D> velocity(std::size_t w) const { return walls_[w].velocity; }
+  Vec<D> acceleration(std::size_t w) const { return walls_[w].acceleration; }
+  geometry::Aabb bounds() const;
+  // True when p lies inside at least one closed wall (the tank), or when no wall is closed.
+  bool is_inside_tank(const Vec<D>& p) const;
+
+ private:
+  struct Wall {
+    std::string name;
+    std::unique_ptr<geometry::WallIndex> index;
+    bool is_closed;
+    Vec<D> velocity = Vec<D>::Zero();      // m/s
+    Vec<D> acceleration = Vec<D>::Zero();  // m/s^2
+  };
+  std::vector<Wall> walls_;
+};
+
+template <int D>
+struct WallContacts {
+  std::vector<std::array<WallContact<D>, kMaxContacts>> contact;
+  std::vector<std::uint8_t> count;  // contacts of each particle (0 = far from every wall)
+  std::vector<double> clearance;    // m, distance to the nearest wall seen at anchor (a lower bound there)
+  std::vector<Vec<D>> anchor;       // m, where the last query was made
+  void resize(std::size_t n);
+  void invalidate();  // forces a query for every particle
+};
+
+struct WallQueryStats {
+  std::size_t queries = 0;  // particles whose lower bound required a query
+  std::size_t skipped = 0;  // particles proven out of reach without a query
+};
+
+// Contacts at positions: every wall closer than re, one contact per distinct wall plane. A particle
+// whose clearance lower bound (clearance - |r - anchor|) exceeds re is skipped without a query.
+template <int D>
+WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
+                               WallContacts<D>& contacts);
+
+struct GuardStats {
+  std::size_t crossings_stopped = 0;  // moves that would have crossed a wall
+  std::size_t pushed_out = 0;         // particles moved back to the guard distance
+  std::size_t reverted = 0;           // moves undone entirely (a corrected move crossed again)
+};
+
+// Penetration guard, part 1: a move old -> new that crosses a wall is stopped at the guard
+// distance on the particle's side, and the velocity component into the wall is removed.
+// contacts must describe the old positions (their clearance bounds which particles can cross).
+template <int D>
+GuardStats stop_crossings(const WallSet<D>& walls, const Model<D>& model, const WallContacts<D>& contacts,
+                          const std::vector<Vec<D>>& old_positions, std::vector<Vec<D>>& positions,
+                          std::vector<Vec<D>>& velocities);
+
+// Penetration guard, part 2: with contacts at the new positions, a particle closer to a wall than
+// the guard distance is moved out to it (never across another wall) and stops approaching it.
+template <int D>
+GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& old_positions,
+                          std::vector<Vec<D>>& positions, std::vector<Vec<D>>& velocities, WallContacts<D>& contacts);
+
+template <int D>
+struct VirtualPoints {
+  std::vector<int> offsets;  // N + 1: points of i occupy [offsets[i], offsets[i] + count[i])
+  std::vector<int> count;
+  std::vector<Vec<D>> offset;          // m, r_k - r_i
+  std::vector<Vec<D>> mirror;          // m, r_k' - r_i: where the fluid velocity is sampled (eq. 35)
+  std::vector<double> weight;          // w(|r_k - r_i|)
+  std::vector<int> source;             // -1: the pressure comes from i itself; else from fluid particle j
+  std::vector<double> pressure_offset;  // Pa, P_k = P_source + pressure_offset
+  std::vector<Vec<D>> velocity;        // m/s, u_k
+  std::vector<std::int8_t> contact;    // which of i's contacts made the point
+  int begin(std::size_t i) const { return offsets[i]; }
+  int end(std::size_t i) const { return offsets[i] + count[i]; }
+};
+
+// The interface of a wall model. One virtual call per stage per step; the particle loop lives
+// inside the implementation.
+template <int D>
+class WallModel {
+ public:
+  virtual ~WallModel() = default;
+  virtual const char* name() const = 0;
+  // Upper bound of the virtual points that one contact produces.
+  virtual int points_per_contact(const Model<D>& model) const = 0;
+  // Places the virtual points of every particle at positions and sets their pressure offsets.
+  virtual void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
+                     const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const = 0;
+  // Sets the virtual velocities from the fluid velocities (no-slip, eq. 34-36).
+  virtual void set_velocities(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
+                              const std::vector<Vec<D>>& velocities, const NeighbourList& list,
+                              const WallContacts<D>& contacts, VirtualPoints<D>& points) const = 0;
+};
+
+// The registry of wall models by name ("gstop"). Throws InputError listing the known names.
+template <int D>
+std::unique_ptr<WallModel<D>> make_wall_model(const std::string& name);
+std::vector<std::string> wall_model_names();
+
+// Orthonormal stamp frame: column 0 is n (unit), the others span the wall plane. Built with
+// Rodrigues' rotation of e_x onto n (eq. 31 as NOTES.md corrects it), so R e_x = n and R R^T = I.
+template <int D>
+Mat<D> stamp_frame(const Vec<D>& n);
+
+}  // namespace slosh::engine

@@ -1,0 +1,259 @@
+// Embree stays behind this file (STYLE.md, point 10).
+#include "geometry/wall_index.hpp"
+
+#include "core/error.hpp"
+#include "geometry/primitives.hpp"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace slosh::geometry {
+namespace {
+
+// Embree culls by float bounding boxes; the radius it sees is rounded up by this relative margin
+// (well above float's 6e-8) plus an absolute floor, and the exact test is done in double.
+constexpr double kEmbreeRadiusMargin = 1e-5;
+constexpr double kEmbreeRadiusFloor = 1e-7;  // m
+
+// Keeps the nearest candidates in a caller-provided span, sorted by distance.
+struct CandidateSink {
+  std::span<WallCandidate> out;
+  int count = 0;
+  void offer(const WallCandidate& c) {
+    const int cap = static_cast<int>(out.size());
+    if (cap == 0) return;
+    if (count == cap && c.distance >= out[cap - 1].distance) return;
+    int pos = std::min(count, cap - 1);
+    if (count < cap) ++count;
+    while (pos > 0 && out[pos - 1].distance > c.distance) {
+      out[pos] = out[pos - 1];
+      --pos;
+    }
+    out[pos] = c;
+  }
+};
+
+Vec3 oriented(const Vec3& normal, const Vec3& point, const Vec3& query) {
+  return (query - point).dot(normal) >= 0.0 ? normal : -normal;
+}
+
+RTCDevice shared_device() {
+  static RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (d == nullptr) throw InputError("Embree could not create a device");
+    return d;
+  }();
+  return device;
+}
+
+class TriangleIndex final : public WallIndex {
+ public:
+  explicit TriangleIndex(TriangleMesh mesh) : mesh_(std::move(mesh)) {
+    if (mesh_.triangles.empty()) throw InputError("wall mesh has no triangles");
+    normals_.reserve(mesh_.triangles.size());
+    for (const auto& t : mesh_.triangles) {
+      const Vec3 n = (mesh_.vertices[t[1]] - mesh_.vertices[t[0]]).cross(mesh_.vertices[t[2]] - mesh_.vertices[t[0]]);
+      const double len = n.norm();
+      normals_.push_back(len > 0.0 ? Vec3(n / len) : Vec3::Zero());
+    }
+    scene_ = rtcNewScene(shared_device());
+    RTCGeometry geom = rtcNewGeometry(shared_device(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), mesh_.vertices.size()));
+    for (std::size_t i = 0; i < mesh_.vertices.size(); ++i)
+      for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh_.vertices[i][k]);
+    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(unsigned), mesh_.triangles.size()));
+    for (std::size_t i = 0; i < mesh_.triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k) ib[3 * i + k] = static_cast<unsigned>(mesh_.triangles[i][k]);
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene_, geom);
+    rtcReleaseGeometry(geom);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    rtcCommitScene(scene_);
+    bounds_ = mesh_.bounds();
+  }
+  ~TriangleIndex() override { rtcReleaseScene(scene_); }
+  TriangleIndex(const TriangleIndex&) = delete;
+  TriangleIndex& operator=(const TriangleIndex&) = delete;
+
+  int query_within(const Vec3& p, double radius, std::span<WallCandidate> out) const override {
+    struct Context {
+      const TriangleIndex* self;
+      Vec3 p;
+      double radius;
+      CandidateSink sink;
+    } ctx{this, p, radius, CandidateSink{out}};
+    RTCPointQuery query;
+    query.x = static_cast<float>(p.x());
+    query.y = static_cast<float>(p.y());
+    query.z = static_cast<float>(p.z());
+    query.time = 0.0f;
+    query.radius = static_cast<float>(radius * (1.0 + kEmbreeRadiusMargin) + kEmbreeRadiusFloor);
+    RTCPointQueryContext qctx;
+    rtcInitPointQueryContext(&qctx);
+    rtcPointQuery(scene_, &query, &qctx, [](RTCPointQueryFunctionArguments* args) -> bool {
+      auto* c = static_cast<Context*>(args->userPtr);
+      const auto& tri = c->self->mesh_.triangles[args->primID];
+      const auto& v = c->self->mesh_.vertices;
+      const Vec3 q = closest_point_on_triangle(c->p, v[tri[0]], v[tri[1]], v[tri[2]]);
+      const double d = (q - c->p).norm();
+      if (d <= c->radius)
+        c->sink.offer({q, oriented(c->self->normals_[args->primID], q, c->p), d, static_cast<int>(args->primID)});
+      return false;  // never shrink the radius: every primitive within it is wanted
+    }, &ctx);
+    return ctx.sink.count;
+  }
+
+  bool first_crossing(const Vec3& p, const Vec3& q, double& t_out, Vec3& normal_out) const override {
+    // Every triangle that can meet the segment lies within half its length of its midpoint.
+    const Vec3 mid = 0.5 * (p + q);
+    const double reach = 0.5 * (q - p).norm();
+    WallCandidate buffer[kCrossingCandidates];
+    const int n = query_within(mid, reach, buffer);
+    bool found = false;
+    t_out = 2.0;
+    auto test = [&](int prim) {
+      const auto& tri = mesh_.triangles[prim];
+      const double t = segment_triangle_crossing(p, q, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
+      if (t >= 0.0 && t < t_out) {
+        t_out = t;
+        normal_out = oriented(normals_[prim], p + t * (q - p), p);
+        found = true;
+      }
+    };
+    if (n < kCrossingCandidates) {
+      for (int k = 0; k < n; ++k) test(buffer[k].primitive);
+    } else {
+      for (std::size_t k = 0; k < mesh_.triangles.size(); ++k) test(static_cast<int>(k));  // rare: very fine mesh
+    }
+    return found;
+  }
+
+  bool contains(const Vec3& p) const override {
+    // Three rays in skew directions; the majority of parities decides (robust to a ray grazing an
+    // edge or passing a small hole).
+    static const Vec3 dirs[3] = {Vec3(0.5773, 0.5774, 0.5775).normalized(), Vec3(-0.7071, 0.1, 0.6999).normalized(),
+                                 Vec3(0.1, -0.8, -0.5916).normalized()};
+    int votes = 0;
+    for (const Vec3& d : dirs) votes += count_hits(p, d) % 2;
+    return votes >= 2;
+  }
+
+  Aabb bounds() const override { return bounds_; }
+  std::size_t primitive_count() const override { return mesh_.triangles.size(); }
+
+ private:
+  static constexpr int kCrossingCandidates = 64;
+
+  int count_hits(const Vec3& origin, const Vec3& dir) const {
+    int hits = 0;
+    float tnear = 0.0f;
+    for (int guard = 0; guard < 100000; ++guard) {
+      RTCRayHit rh;
+      rh.ray.org_x = static_cast<float>(origin.x());
+      rh.ray.org_y = static_cast<float>(origin.y());
+      rh.ray.org_z = static_cast<float>(origin.z());
+      rh.ray.dir_x = static_cast<float>(dir.x());
+      rh.ray.dir_y = static_cast<float>(dir.y());
+      rh.ray.dir_z = static_cast<float>(dir.z());
+      rh.ray.tnear = tnear;
+      rh.ray.tfar = std::numeric_limits<float>::infinity();
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.ray.flags = 0;
+      rh.ray.time = 0.0f;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      RTCIntersectContext ictx;
+      rtcInitIntersectContext(&ictx);
+      rtcIntersect1(scene_, &ictx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+      ++hits;
+      tnear = std::nextafter(rh.ray.tfar, std::numeric_limits<float>::infinity()) * (1.0f + 1e-6f) + 1e-9f;
+    }
+    return hits;
+  }
+
+  TriangleMesh mesh_;
+  std::vector<Vec3> normals_;
+  RTCScene scene_ = nullptr;
+  Aabb bounds_;
+};
+
+class SegmentIndex final : public WallIndex {
+ public:
+  explicit SegmentIndex(Polyline2D lines) : lines_(std::move(lines)) {
+    if (lines_.segments.empty()) throw InputError("2D wall has no segments (needs at least two vertices)");
+    for (const auto& s : lines_.segments) {
+      const Vec2 d = lines_.vertices[s[1]] - lines_.vertices[s[0]];
+      const double len = d.norm();
+      normals_.push_back(len > 0.0 ? Vec2(-d.y() / len, d.x() / len) : Vec2::Zero());
+    }
+    bounds_ = lines_.bounds();
+  }
+
+  int query_within(const Vec3& p3, double radius, std::span<WallCandidate> out) const override {
+    const Vec2 p = p3.head<2>();
+    CandidateSink sink{out};
+    for (std::size_t k = 0; k < lines_.segments.size(); ++k) {
+      const auto& s = lines_.segments[k];
+      const Vec2 q = closest_point_on_segment(p, lines_.vertices[s[0]], lines_.vertices[s[1]]);
+      const double d = (q - p).norm();
+      if (d > radius) continue;
+      const Vec3 q3(q.x(), q.y(), 0.0);
+      sink.offer({q3, oriented(Vec3(normals_[k].x(), normals_[k].y(), 0.0), q3, Vec3(p.x(), p.y(), 0.0)), d, static_cast<int>(k)});
+    }
+    return sink.count;
+  }
+
+  bool first_crossing(const Vec3& p3, const Vec3& q3, double& t_out, Vec3& normal_out) const override {
+    const Vec2 p = p3.head<2>(), q = q3.head<2>();
+    bool found = false;
+    t_out = 2.0;
+    for (std::size_t k = 0; k < lines_.segments.size(); ++k) {
+      const auto& s = lines_.segments[k];
+      const double t = segment_segment_crossing(p, q, lines_.vertices[s[0]], lines_.vertices[s[1]]);
+      if (t >= 0.0 && t < t_out) {
+        t_out = t;
+        const Vec2 x = p + t * (q - p);
+        normal_out = oriented(Vec3(normals_[k].x(), normals_[k].y(), 0.0), Vec3(x.x(), x.y(), 0.0), Vec3(p.x(), p.y(), 0.0));
+        found = true;
+      }
+    }
+    return found;
+  }
+
+  bool contains(const Vec3& p3) const override {
+    if (!lines_.is_closed) return false;
+    // Crossing number with a horizontal ray to +x.
+    const Vec2 p = p3.head<2>();
+    bool inside = false;
+    for (const auto& s : lines_.segments) {
+      const Vec2& a = lines_.vertices[s[0]];
+      const Vec2& b = lines_.vertices[s[1]];
+      if ((a.y() > p.y()) != (b.y() > p.y())) {
+        const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+        if (x > p.x()) inside = !inside;
+      }
+    }
+    return inside;
+  }
+
+  Aabb bounds() const override { return bounds_; }
+  std::size_t primitive_count() const override { return lines_.segments.size(); }
+
+ private:
+  Polyline2D lines_;
+  std::vector<Vec2> normals_;
+  Aabb bounds_;
+};
+
+}  // namespace
+
+std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh) { return std::make_unique<TriangleIndex>(std::move(mesh)); }
+std::unique_ptr<WallIndex> make_segment_index(Polyline2D lines) { return std::make_unique<SegmentIndex>(std::move(lines)); }
+
+}  // namespace slosh::geometry

@@ -1,0 +1,39 @@
+#pragma once
+// Closest-point, crossing and inside queries on one wall, in the wall's own (body) frame.
+// 3D walls are triangle meshes searched with Embree's BVH (rtcPointQuery); 2D walls are segment
+// lists. Distances are exact in double precision: Embree's float BVH only culls, with the query
+// radius rounded up so that nothing within the radius is culled.
+#include "geometry/mesh.hpp"
+
+#include <memory>
+#include <span>
+
+namespace slosh::geometry {
+
+struct WallCandidate {
+  Vec3 point;        // m, closest point on the primitive (face, edge or vertex)
+  Vec3 face_normal;  // unit normal of the primitive's plane, oriented towards the query point
+  double distance;   // m, |point - query|
+  int primitive;     // triangle or segment index
+};
+
+class WallIndex {
+ public:
+  virtual ~WallIndex() = default;
+  // Every primitive whose closest point lies within radius of p, nearest first. Writes at most
+  // out.size() candidates (the nearest ones) and returns how many it wrote.
+  virtual int query_within(const Vec3& p, double radius, std::span<WallCandidate> out) const = 0;
+  // First crossing of the segment p -> q with the wall: the parameter t in [0, 1] and the face
+  // normal oriented towards p. Returns false when the segment does not cross.
+  virtual bool first_crossing(const Vec3& p, const Vec3& q, double& t, Vec3& face_normal) const = 0;
+  // Inside test for closed walls (ray parity, three rays with a vote; crossing number in 2D).
+  virtual bool contains(const Vec3& p) const = 0;
+  virtual Aabb bounds() const = 0;
+  virtual std::size_t primitive_count() const = 0;
+};
+
+// Builds the BVH once (about 4 ms for an 18k-triangle glass). Throws InputError on an empty mesh.
+std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh);
+std::unique_ptr<WallIndex> make_segment_index(Polyline2D lines);
+
+}  // namespace slosh::geometry

@@ -1,0 +1,147 @@
+// HDF5 stays behind this file (STYLE.md, point 10).
+#include "output/frame_writer.hpp"
+
+#include "core/error.hpp"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <filesystem>
+
+namespace slosh::output {
+namespace {
+
+std::string frame_name(int k) { return fmt::format("/frames/{:06d}", k); }
+
+void write_dataset(hid_t group, const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
+  const hid_t set = H5Dcreate2(group, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0 || (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)) {
+    H5Sclose(space);
+    throw std::runtime_error(fmt::format("HDF5: cannot write dataset {}", name));
+  }
+  H5Dclose(set);
+  H5Sclose(space);
+}
+
+}  // namespace
+
+FrameWriter::FrameWriter(const std::string& folder) : folder_(folder) {
+  file_ = H5Fcreate((folder + "/frames.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw InputError(fmt::format("{}/frames.h5: cannot be created (is the folder writable?)", folder));
+  const hid_t g = H5Gcreate2(file_, "/frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Gclose(g);
+  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+}
+
+FrameWriter::~FrameWriter() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+void FrameWriter::write(const Frame& f) {
+  const int k = frames_written();
+  const std::size_t n = f.pressure.size();
+  const hid_t g = H5Gcreate2(file_, frame_name(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  write_dataset(g, "position", H5T_NATIVE_DOUBLE, f.position.data(), n, 3);
+  write_dataset(g, "velocity", H5T_NATIVE_DOUBLE, f.velocity.data(), n, 3);
+  write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1);
+  write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1);
+  write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, H5T_NATIVE_DOUBLE, &f.time);
+  H5Aclose(attr);
+  H5Sclose(scalar);
+  H5Gclose(g);
+  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  times_.push_back(f.time);
+  counts_.push_back(n);
+  write_xdmf();
+}
+
+void FrameWriter::write_xdmf() const {
+  const std::string path = folder_ + "/frames.xdmf", tmp = path + ".tmp";
+  {
+    std::ofstream x(tmp);
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+         "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < times_.size(); ++k) {
+      const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
+      const std::size_t n = counts_[k];
+      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Uniform\">\n    <Time Value=\"{1:.9g}\"/>\n"
+                       "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"/>\n"
+                       "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
+                       k, times_[k], n, g);
+      x << fmt::format("    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
+      x << fmt::format("    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
+      for (const char* name : {"type", "free_surface"})
+        x << fmt::format("    <Attribute Name=\"{2}\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">{1}/{2}</DataItem></Attribute>\n", n, g, name);
+      x << "   </Grid>\n";
+    }
+    x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+ProbeWriter::ProbeWriter(const std::string& path, const std::vector<std::string>& columns) : out_(path) {
+  if (!out_) throw InputError(fmt::format("{}: cannot be created", path));
+  out_ << "time";
+  for (const auto& c : columns) out_ << ',' << c;
+  out_ << '\n';
+  out_.flush();
+}
+
+void ProbeWriter::write(double time, const std::vector<double>& values) {
+  out_ << fmt::format("{:.9g}", time);
+  for (double v : values) out_ << ',' << fmt::format("{:.9g}", v);
+  out_ << '\n';
+  out_.flush();
+}
+
+FrameIndex read_frame_index(const std::string& h5_path) {
+  FrameIndex index;
+  const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(fmt::format("{}: cannot be opened as HDF5", h5_path));
+  for (int k = 0;; ++k) {
+    const std::string name = frame_name(k);
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) break;
+    const hid_t g = H5Gopen2(file, name.c_str(), H5P_DEFAULT);
+    double t = 0;
+    const hid_t attr = H5Aopen(g, "time", H5P_DEFAULT);
+    H5Aread(attr, H5T_NATIVE_DOUBLE, &t);
+    H5Aclose(attr);
+    const hid_t set = H5Dopen2(g, "pressure", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    hsize_t dims[1] = {0};
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    H5Sclose(space);
+    H5Dclose(set);
+    H5Gclose(g);
+    index.times.push_back(t);
+    index.counts.push_back(static_cast<std::size_t>(dims[0]));
+  }
+  H5Fclose(file);
+  return index;
+}
+
+std::vector<double> read_frame_dataset(const std::string& h5_path, int frame, const std::string& name) {
+  const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(fmt::format("{}: cannot be opened as HDF5", h5_path));
+  const std::string path = frame_name(frame) + "/" + name;
+  if (H5Lexists(file, frame_name(frame).c_str(), H5P_DEFAULT) <= 0 || H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) {
+    H5Fclose(file);
+    throw InputError(fmt::format("{}: has no dataset {}", h5_path, path));
+  }
+  const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  const hssize_t count = H5Sget_simple_extent_npoints(space);
+  std::vector<double> data(static_cast<std::size_t>(count));
+  H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  H5Sclose(space);
+  H5Dclose(set);
+  H5Fclose(file);
+  return data;
+}
+
+}  // namespace slosh::output

@@ -1,0 +1,57 @@
+#include "scene/build.hpp"
+
+#include "core/error.hpp"
+#include "geometry/mesh.hpp"
+#include "geometry/wall_index.hpp"
+
+namespace slosh::scene {
+
+template <int D>
+Setup<D> build_setup(const Scene& scene) {
+  using engine::Vec;
+  Setup<D> setup;
+  for (const WallSpec& w : scene.walls) {
+    try {
+      if constexpr (D == 2) {
+        geometry::Polyline2D lines = w.shape == "box" ? geometry::make_rectangle(w.min.head<2>(), w.max.head<2>())
+                                                      : geometry::make_polygon(w.vertices, w.is_closed);
+        const bool closed = lines.is_closed;
+        setup.walls.add(w.name, geometry::make_segment_index(std::move(lines)), closed);
+      } else {
+        geometry::TriangleMesh mesh = w.shape == "box"     ? geometry::make_box(w.min, w.max)
+                                      : w.shape == "prism" ? geometry::make_prism(w.vertices, w.y0, w.y1)
+                                                           : geometry::load_mesh(w.file, w.scale);
+        setup.walls.add(w.name, geometry::make_triangle_index(std::move(mesh)), w.is_closed);
+      }
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: wall '{}': {}", w.where, w.name, e.what()));
+    }
+  }
+  const Vec<D> gravity = engine::from3<D>(scene.gravity);
+  if (!(gravity.norm() > 0.0)) throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)", scene.path));
+  const Vec<D> up = -gravity.normalized();
+  std::vector<Vec<D>> points;
+  try {
+    points = engine::seed_fluid<D>(setup.walls, scene.region, scene.model.l0, up, setup.free_surface_level);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", scene.path, e.what()));
+  }
+  double lowest = 1e300;
+  for (const Vec<D>& p : points) lowest = std::min(lowest, up.dot(p));
+  const double height = setup.free_surface_level - (lowest - 0.5 * scene.model.l0);
+  setup.model = engine::compile_model<D>(scene.model, scene.fluid, gravity, height);
+  setup.particles.resize(points.size());
+  const double rho_g = scene.fluid.density * gravity.norm();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    setup.particles.position[i] = points[i];
+    setup.particles.pressure[i] = scene.initial_pressure == engine::InitialPressure::hydrostatic
+                                      ? std::max(0.0, rho_g * (setup.free_surface_level - up.dot(points[i])))
+                                      : 0.0;
+  }
+  return setup;
+}
+
+template Setup<2> build_setup<2>(const Scene&);
+template Setup<3> build_setup<3>(const Scene&);
+
+}  // namespace slosh::scene

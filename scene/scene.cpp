@@ -1,0 +1,375 @@
+// toml11 stays behind this file (STYLE.md, point 10).
+#include "scene/scene.hpp"
+
+#include "core/error.hpp"
+
+#include <toml.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace slosh::scene {
+namespace {
+
+using Value = toml::value;
+
+std::string where(const Value& v) {
+  const toml::source_location loc = v.location();
+  if (loc.line() == 0) return loc.file_name();
+  return fmt::format("{}:{}", loc.file_name(), loc.line());
+}
+
+const char* type_name(const Value& v) {
+  switch (v.type()) {
+    case toml::value_t::boolean: return "a boolean";
+    case toml::value_t::integer: return "an integer";
+    case toml::value_t::floating: return "a number";
+    case toml::value_t::string: return "a string";
+    case toml::value_t::array: return "an array";
+    case toml::value_t::table: return "a table";
+    default: return "a date or time";
+  }
+}
+
+// Reads one table, remembers which keys were used, and rejects the rest.
+class Reader {
+ public:
+  Reader(const Value& table, std::string section, std::string file) : t_(table), section_(std::move(section)), file_(std::move(file)) {
+    if (!t_.is_table()) throw InputError(fmt::format("{}: [{}] must be a table", where(t_), section_));
+  }
+  bool has(const std::string& key) const { return t_.as_table().count(key) > 0; }
+  const Value& raw(const std::string& key) {
+    used_.insert(key);
+    return t_.as_table().at(key);
+  }
+  std::string key_name(const std::string& key) const { return section_.empty() ? key : section_ + "." + key; }
+
+  double number(const std::string& key, double fallback) { return has(key) ? number(key) : (used_.insert(key), fallback); }
+  double number(const std::string& key) {
+    const Value& v = require(key);
+    if (v.is_floating()) return v.as_floating();
+    if (v.is_integer()) return static_cast<double>(v.as_integer());
+    throw type(key, v, "a number");
+  }
+  int integer(const std::string& key, int fallback) {
+    if (!has(key)) return (used_.insert(key), fallback);
+    const Value& v = require(key);
+    if (!v.is_integer()) throw type(key, v, "an integer");
+    return static_cast<int>(v.as_integer());
+  }
+  bool boolean(const std::string& key, bool fallback) {
+    if (!has(key)) return (used_.insert(key), fallback);
+    const Value& v = require(key);
+    if (!v.is_boolean()) throw type(key, v, "true or false");
+    return v.as_boolean();
+  }
+  std::string string(const std::string& key, const std::string& fallback) { return has(key) ? string(key) : (used_.insert(key), fallback); }
+  std::string string(const std::string& key) {
+    const Value& v = require(key);
+    if (!v.is_string()) throw type(key, v, "a string in quotes");
+    return v.as_string().str;
+  }
+  std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed) {
+    const std::string s = string(key, fallback);
+    if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+      throw InputError(fmt::format("{}: {} = \"{}\" is not one of {}", has(key) ? where(t_.as_table().at(key)) : file_, key_name(key), s, list));
+    }
+    return s;
+  }
+  std::vector<double> numbers(const std::string& key, std::size_t count) {
+    const Value& v = require(key);
+    if (!v.is_array()) throw type(key, v, fmt::format("an array of {} numbers", count));
+    std::vector<double> out;
+    for (const Value& e : v.as_array()) {
+      if (e.is_floating()) out.push_back(e.as_floating());
+      else if (e.is_integer()) out.push_back(static_cast<double>(e.as_integer()));
+      else throw type(key, e, "a number");
+    }
+    if (out.size() != count)
+      throw InputError(fmt::format("{}: {} needs {} numbers ({}D scene), got {}", where(v), key_name(key), count, count, out.size()));
+    for (double x : out)
+      if (!std::isfinite(x)) throw InputError(fmt::format("{}: {} has a non-finite number", where(v), key_name(key)));
+    return out;
+  }
+  const Value& require(const std::string& key) {
+    if (!has(key)) throw InputError(fmt::format("{}: [{}] is missing the required key '{}'", where(t_), section_, key));
+    return raw(key);
+  }
+  // Any key never asked for is an error: a typo must not silently fall back to a default.
+  void finish() const {
+    for (const auto& [key, value] : t_.as_table())
+      if (!used_.count(key)) {
+        std::string known;
+        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+        throw InputError(fmt::format("{}: unknown key '{}' in [{}]; known keys here: {}", where(value), key_name(key),
+                                     section_.empty() ? "top level" : section_, known));
+      }
+  }
+  const Value& value() const { return t_; }
+
+ private:
+  InputError type(const std::string& key, const Value& v, const std::string& expected) const {
+    return InputError(fmt::format("{}: {} must be {}, got {}", where(v), key_name(key), expected, type_name(v)));
+  }
+  const Value& t_;
+  std::string section_;
+  std::string file_;
+  std::set<std::string> used_;
+};
+
+Eigen::Vector3d vec3(const std::vector<double>& v) {
+  return Eigen::Vector3d(v[0], v[1], v.size() > 2 ? v[2] : 0.0);
+}
+
+// "a.b.0.c=value": sets the value, creating tables on the way.
+void apply_override(Value& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(fmt::format("--set {}: expected KEY=VALUE, for example --set simulation.l0=0.005", text));
+  const std::string path = text.substr(0, eq);
+  std::string value_text = text.substr(eq + 1);
+  Value parsed;
+  const auto parse_as = [&](const std::string& t) {
+    std::istringstream in("v = " + t);
+    return toml::parse(in, "--set " + path);
+  };
+  try {
+    parsed = parse_as(value_text).as_table().at("v");
+  } catch (const std::exception&) {
+    try {  // a bare word is taken as a string: --set simulation.wall_model=erp
+      parsed = parse_as("\"" + value_text + "\"").as_table().at("v");
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("--set {}: '{}' is not a TOML value", path, value_text));
+    }
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  Value* node = &root;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const std::string& p = parts[k];
+    const bool last = k + 1 == parts.size();
+    if (node->is_array()) {
+      char* end = nullptr;
+      const long idx = std::strtol(p.c_str(), &end, 10);
+      if (*end != '\0' || idx < 0 || idx >= static_cast<long>(node->as_array().size()))
+        throw InputError(fmt::format("--set {}: '{}' is not an index of that array", path, p));
+      node = &node->as_array()[static_cast<std::size_t>(idx)];
+      if (last) *node = parsed;
+      continue;
+    }
+    if (!node->is_table()) throw InputError(fmt::format("--set {}: '{}' is not a table", path, p));
+    auto& table = node->as_table();
+    if (last) {
+      table[p] = parsed;
+    } else {
+      if (!table.count(p)) table[p] = toml::table{};
+      node = &table[p];
+    }
+  }
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  Scene scene;
+  scene.path = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: scene file not found", path));
+  {
+    std::ifstream in(path);
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    scene.source_text = buffer.str();
+  }
+  if (scene.source_text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(fmt::format("{}: scene file is empty; start from one in scenarios/", path));
+  Value root;
+  try {
+    root = toml::parse(path);
+  } catch (const toml::syntax_error& e) {
+    // toml11 prints a multi-line report; keep its first location line.
+    std::string msg = e.what();
+    std::string location;
+    const auto at = msg.find("--> ");
+    if (at != std::string::npos) location = msg.substr(at + 4, msg.find('\n', at) - at - 4);
+    const std::string first = msg.substr(0, msg.find('\n'));
+    throw InputError(fmt::format("{}: malformed TOML ({}){}", path, first, location.empty() ? "" : " at " + location));
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: cannot be read: {}", path, e.what()));
+  }
+  for (const std::string& o : overrides) apply_override(root, o);
+  scene.overrides = overrides;
+  const fs::path folder = fs::path(path).parent_path();
+
+  Reader top(root, "", path);
+  const int version = top.integer("format", kFormatVersion);
+  if (version != kFormatVersion)
+    throw InputError(fmt::format("{}: format = {} is not supported; this slosh reads format {}", path, version, kFormatVersion));
+  scene.name = top.string("name", fs::path(path).stem().string());
+  scene.dimension = top.integer("dimension", 2);
+  if (scene.dimension != 2 && scene.dimension != 3)
+    throw InputError(fmt::format("{}: dimension = {} must be 2 or 3", where(top.raw("dimension")), scene.dimension));
+  const std::size_t d = static_cast<std::size_t>(scene.dimension);
+
+  // [simulation]
+  {
+    if (!top.has("simulation")) throw InputError(fmt::format("{}: missing the [simulation] table (l0 and end_time)", path));
+    Reader s(top.raw("simulation"), "simulation", path);
+    scene.model.l0 = s.number("l0");
+    scene.end_time = s.number("end_time");
+    if (!(scene.end_time > 0.0) || !std::isfinite(scene.end_time))
+      throw InputError(fmt::format("{}: simulation.end_time = {} must be a positive time in seconds", where(s.raw("end_time")), scene.end_time));
+    scene.model.dt_max = s.number("dt_max", 0.0);
+    scene.model.wall_model = s.string("wall_model", "gstop");
+    if (s.has("gravity")) scene.gravity = vec3(s.numbers("gravity", d));
+    else scene.gravity = d == 2 ? Eigen::Vector3d(0, -9.81, 0) : Eigen::Vector3d(0, 0, -9.81);
+    s.finish();
+  }
+  // [fluid] and [fluid.region]
+  {
+    if (!top.has("fluid")) throw InputError(fmt::format("{}: missing the [fluid] table", path));
+    Reader f(top.raw("fluid"), "fluid", path);
+    scene.fluid.density = f.number("density", 1000.0);
+    scene.fluid.kinematic_viscosity = f.number("viscosity", 1.0e-6);
+    scene.initial_pressure = f.choice("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) == "zero"
+                                 ? engine::InitialPressure::zero : engine::InitialPressure::hydrostatic;
+    Reader r(f.require("region"), "fluid.region", path);
+    const std::string kind = r.choice("kind", "tank", {"tank", "box"});
+    if (kind == "box") {
+      scene.region.kind = engine::FluidRegion::Kind::box;
+      scene.region.min = vec3(r.numbers("min", d));
+      scene.region.max = vec3(r.numbers("max", d));
+    } else {
+      scene.region.kind = engine::FluidRegion::Kind::tank;
+      scene.region.fill_height = r.number("fill_height");
+    }
+    r.finish();
+    f.finish();
+  }
+  // [[walls]]
+  {
+    if (!top.has("walls") || !top.raw("walls").is_array() || top.raw("walls").as_array().empty())
+      throw InputError(fmt::format("{}: the scene needs at least one [[walls]] entry (the tank)", path));
+    int k = 0;
+    for (const Value& wv : top.raw("walls").as_array()) {
+      Reader w(wv, fmt::format("walls.{}", k), path);
+      WallSpec spec;
+      spec.where = where(wv);
+      spec.name = w.string("name", fmt::format("wall{}", k));
+      spec.shape = w.choice("shape", "box", d == 2 ? std::vector<std::string>{"box", "polygon"}
+                                                    : std::vector<std::string>{"box", "prism", "mesh"});
+      if (spec.shape == "box") {
+        spec.min = vec3(w.numbers("min", d));
+        spec.max = vec3(w.numbers("max", d));
+        if (((spec.max - spec.min).head(d).array() <= 0.0).any())
+          throw InputError(fmt::format("{}: wall '{}': max must exceed min on every axis", spec.where, spec.name));
+      } else if (spec.shape == "polygon" || spec.shape == "prism") {
+        const Value& verts = w.require("vertices");
+        if (!verts.is_array()) throw InputError(fmt::format("{}: walls.{}.vertices must be an array of [x, y] pairs", where(verts), k));
+        for (const Value& p : verts.as_array()) {
+          if (!p.is_array() || p.as_array().size() != 2)
+            throw InputError(fmt::format("{}: walls.{}.vertices: each vertex is a pair [{}]", where(p), k, spec.shape == "prism" ? "x, z" : "x, y"));
+          double xy[2];
+          for (int c = 0; c < 2; ++c) {
+            const Value& e = p.as_array()[static_cast<std::size_t>(c)];
+            if (!e.is_floating() && !e.is_integer()) throw InputError(fmt::format("{}: walls.{}.vertices: coordinates must be numbers", where(e), k));
+            xy[c] = e.is_floating() ? e.as_floating() : static_cast<double>(e.as_integer());
+          }
+          spec.vertices.emplace_back(xy[0], xy[1]);
+        }
+        if (spec.vertices.size() < 2 || (spec.shape == "prism" && spec.vertices.size() < 3))
+          throw InputError(fmt::format("{}: wall '{}' needs at least {} vertices", spec.where, spec.name, spec.shape == "prism" ? 3 : 2));
+        if (spec.shape == "polygon") spec.is_closed = w.boolean("closed", true);
+        else {
+          const auto extent = w.numbers("y_range", 2);
+          spec.y0 = extent[0];
+          spec.y1 = extent[1];
+          if (!(spec.y1 > spec.y0)) throw InputError(fmt::format("{}: wall '{}': y_range must be increasing", spec.where, spec.name));
+        }
+      } else {
+        const std::string file = w.string("file");
+        spec.file = fs::path(file).is_absolute() ? file : (folder / file).string();
+        spec.scale = w.number("scale", 1.0);
+        spec.is_closed = w.boolean("closed", true);
+      }
+      w.finish();
+      scene.walls.push_back(std::move(spec));
+      ++k;
+    }
+  }
+  // [model]
+  if (top.has("model")) {
+    Reader m(top.raw("model"), "model", path);
+    engine::ModelOptions& o = scene.model;
+    o.re_ratio = m.number("re_ratio", o.re_ratio);
+    o.neighbour_skin = m.number("neighbour_skin", o.neighbour_skin);
+    o.courant = m.number("courant", o.courant);
+    o.viscous_dt_ratio = m.number("viscous_dt_ratio", o.viscous_dt_ratio);
+    o.viscosity = m.boolean("viscosity", o.viscosity);
+    o.collision = m.boolean("collision", o.collision);
+    o.artificial_viscosity = m.boolean("artificial_viscosity", o.artificial_viscosity);
+    o.gamma = m.number("gamma", o.gamma);
+    o.divergence = m.choice("divergence", "lattice", {"lattice", "gradient"}) == "lattice" ? engine::Divergence::lattice : engine::Divergence::gradient;
+    o.ppe_laplacian = m.choice("ppe_laplacian", "standard", {"standard", "refined"}) == "refined" ? engine::Laplacian::refined : engine::Laplacian::standard;
+    o.viscous_laplacian = m.choice("viscous_laplacian", "standard", {"standard", "refined"}) == "refined" ? engine::Laplacian::refined : engine::Laplacian::standard;
+    const std::string solver = m.choice("ppe_solver", "auto", {"auto", "cg", "bicgstab"});
+    o.solver = solver == "cg" ? engine::PpeSolver::cg : solver == "bicgstab" ? engine::PpeSolver::bicgstab : engine::PpeSolver::automatic;
+    const std::string pre = m.choice("ppe_preconditioner", "jacobi", {"jacobi", "ic", "ilu"});
+    o.preconditioner = pre == "ic" ? engine::Preconditioner::incomplete_cholesky : pre == "ilu" ? engine::Preconditioner::incomplete_lu : engine::Preconditioner::jacobi;
+    o.ppe_tolerance = m.number("ppe_tolerance", o.ppe_tolerance);
+    o.ppe_max_iterations = m.integer("ppe_max_iterations", o.ppe_max_iterations);
+    o.clamp_negative_pressure = m.boolean("clamp_negative_pressure", o.clamp_negative_pressure);
+    o.beta1 = m.number("beta1", o.beta1);
+    o.beta2 = m.number("beta2", o.beta2);
+    o.collision_distance = m.number("collision_distance", o.collision_distance);
+    o.collision_b = m.number("collision_b", o.collision_b);
+    o.av_alpha = m.number("av_alpha", o.av_alpha);
+    o.av_sound_speed = m.number("av_sound_speed", o.av_sound_speed);
+    o.gradient_fallback_ratio = m.number("gradient_fallback_ratio", o.gradient_fallback_ratio);
+    o.stamp = m.choice("stamp", o.stamp, {"paper", "layered"});
+    o.wall_guard_distance = m.number("wall_guard_distance", o.wall_guard_distance);
+    m.finish();
+  }
+  // [output]
+  if (top.has("output")) {
+    Reader out(top.raw("output"), "output", path);
+    scene.frame_interval = out.number("frame_interval", scene.frame_interval);
+    scene.probe_interval = out.number("probe_interval", scene.probe_interval);
+    out.finish();
+  }
+  if (!(scene.frame_interval > 0.0) || !(scene.probe_interval > 0.0))
+    throw InputError(fmt::format("{}: output.frame_interval and output.probe_interval must be positive times in seconds", path));
+  // [[probes]]
+  if (top.has("probes")) {
+    if (!top.raw("probes").is_array()) throw InputError(fmt::format("{}: probes must be written as [[probes]] tables", path));
+    int k = 0;
+    std::set<std::string> names;
+    for (const Value& pv : top.raw("probes").as_array()) {
+      Reader p(pv, fmt::format("probes.{}", k), path);
+      engine::ProbeDefinition probe;
+      probe.name = p.string("name");
+      if (probe.name.empty() || probe.name.find_first_of(",\"\n") != std::string::npos || !names.insert(probe.name).second)
+        throw InputError(fmt::format("{}: probe name '{}' must be unique, non-empty, without commas or quotes", where(pv), probe.name));
+      probe.kind = p.choice("kind", "pressure", {"pressure"});
+      probe.position = vec3(p.numbers("position", d));
+      probe.radius = p.number("radius", 0.0);
+      if (probe.radius < 0.0) throw InputError(fmt::format("{}: probes.{}.radius must be >= 0 m (0 = re)", where(pv), k));
+      p.finish();
+      scene.probes.push_back(std::move(probe));
+      ++k;
+    }
+  }
+  top.finish();
+  engine::validate(scene.model, scene.fluid);
+  if (scene.model.wall_model != "gstop" && scene.model.wall_model != "erp")
+    throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\"", path, scene.model.wall_model));
+  return scene;
+}
+
+}  // namespace slosh::scene

@@ -1,0 +1,49 @@
+#pragma once
+// A scene file (TOML, SI units) compiled into the engine's option structs. Every key is checked:
+// an unknown key, a wrong type, a missing required key or a missing file is an InputError that
+// names the file, the line and the key. See README.md for the format.
+#include "engine/options.hpp"
+#include "engine/probes.hpp"
+#include "engine/seeding.hpp"
+
+#include <string>
+#include <vector>
+
+namespace slosh::scene {
+
+constexpr int kFormatVersion = 1;
+
+struct WallSpec {
+  std::string name;
+  std::string shape;  // "box", "polygon", "prism", "mesh"
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();  // box, m
+  std::vector<Eigen::Vector2d> vertices;  // polygon (xy) or prism section (xz), m
+  bool is_closed = true;                  // polygon: closed loop enclosing fluid
+  double y0 = 0.0, y1 = 0.0;              // prism extent along y, m
+  std::string file;                       // mesh, resolved against the scene's folder
+  double scale = 1.0;                     // mesh units -> m
+  std::string where;                      // "file:line" for messages
+};
+
+struct Scene {
+  std::string path;
+  std::string name;
+  int dimension = 2;
+  engine::ModelOptions model;
+  engine::FluidOptions fluid;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, -9.81, 0.0);  // m/s^2 (z ignored in 2D)
+  engine::FluidRegion region;
+  engine::InitialPressure initial_pressure = engine::InitialPressure::hydrostatic;
+  double end_time = 1.0;        // s
+  double frame_interval = 0.1;  // s between HDF5 frames
+  double probe_interval = 0.01;  // s between probe rows
+  std::vector<WallSpec> walls;
+  std::vector<engine::ProbeDefinition> probes;
+  std::vector<std::string> overrides;  // the --set arguments applied, in order
+  std::string source_text;             // the scene file as read
+};
+
+// overrides: "dotted.key=value" with a TOML value (numbers, strings in quotes, arrays).
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace slosh::scene
