@@ -1,1 +1,21 @@
-
+# One Catch2 binary mirroring the source tree. Unit tests run first; the validation runs
+# (tag [slow]) and the command-line contract tests run as their own ctest entries.
+find_package(Catch2 2 REQUIRED)
+add_executable(slosh_tests
+  main.cpp
+  engine/kernel_test.cpp
+  engine/operators_test.cpp
+  engine/neighbours_test.cpp
+  engine/walls_test.cpp
+  engine/hydrostatic_test.cpp
+  geometry/closest_point_test.cpp
+  scene/scene_test.cpp
+  support.cpp
+)
+target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine Catch2::Catch2)
+target_compile_definitions(slosh_tests PRIVATE SLOSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME unit COMMAND slosh_tests "~[slow]")
+add_test(NAME validation COMMAND slosh_tests "[slow]")
+add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:slosh>)
+add_test(NAME cli_run_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_contract.sh $<TARGET_FILE:slosh>)
+set_tests_properties(unit validation cli_bad_input cli_run_contract PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Bad input at the command line: a clear one-line message, a non-zero exit, and no run folder.
+set -u
+slosh=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail=0
+good="$work/good.toml"
+cat > "$good" <<'TOML'
+format = 1
+dimension = 2
+[simulation]
+l0 = 0.02
+end_time = 0.05
+[fluid]
+[fluid.region]
+kind = "tank"
+fill_height = 0.1
+[[walls]]
+shape = "box"
+min = [0.0, 0.0]
+max = [0.2, 0.2]
+TOML
+
+expect_error() {  # name, expected text, args...
+  local name=$1 text=$2; shift 2
+  local out="$work/out-$name"
+  local msg rc
+  msg=$("$slosh" run "$@" --out "$out" -q 2>&1); rc=$?
+  if [ "$rc" -eq 0 ]; then echo "FAIL $name: exit 0"; fail=1; return; fi
+  if ! grep -q -- "$text" <<<"$msg"; then echo "FAIL $name: message '$msg' lacks '$text'"; fail=1; return; fi
+  if [ "$(wc -l <<<"$msg")" -ne 1 ]; then echo "FAIL $name: message is not one line: $msg"; fail=1; return; fi
+  if [ -e "$out" ]; then echo "FAIL $name: left a run folder behind"; fail=1; return; fi
+  echo "ok   $name: $msg"
+}
+
+sed 's/l0 = 0.02/l0 = 0/' "$good" > "$work/l0.toml"
+expect_error l0-zero "simulation.l0" "$work/l0.toml"
+sed 's/end_time = 0.05/end_time = 0.05\nbogus = 1/' "$good" > "$work/unknown.toml"
+expect_error unknown-key "unknown key 'simulation.bogus'" "$work/unknown.toml"
+printf '[simulation\nl0 = 1\n' > "$work/malformed.toml"
+expect_error malformed "malformed TOML" "$work/malformed.toml"
+expect_error missing-scene "scene file not found" "$work/none.toml"
+sed 's/kind = "tank"/kind = "box"\nmin = [0.1, 0.0]\nmax = [0.3, 0.1]/; /fill_height/d' "$good" > "$work/outside.toml"
+expect_error fluid-outside "reaches outside the tank" "$work/outside.toml"
+expect_error bad-set "KEY=VALUE" "$good" --set simulation.l0
+"$slosh" run --help > /dev/null || { echo "FAIL run --help"; fail=1; }
+exit $fail

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The run folder contract (README "Run folder"): files, HDF5 layout, CSV header, summary keys.
+set -eu
+slosh=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+root=$(cd "$(dirname "$0")/../.." && pwd)
+"$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/run" -q \
+  --set simulation.l0=0.04 --set simulation.end_time=0.05 --set output.frame_interval=0.02
+for f in frames.h5 frames.xdmf probes.csv summary.json scene.toml; do
+  [ -s "$work/run/$f" ] || { echo "FAIL: $f missing"; exit 1; }
+done
+head -1 "$work/run/probes.csv" | grep -qx 'time,bottom_centre' || { echo "FAIL: probes.csv header"; exit 1; }
+for key in particles steps wall_time_s us_per_particle_step particles_lost ppe_iterations_mean ppe_iterations_max completed; do
+  grep -q "\"$key\"" "$work/run/summary.json" || { echo "FAIL: summary.json lacks $key"; exit 1; }
+done
+grep -q '"completed": true' "$work/run/summary.json" || { echo "FAIL: run did not complete"; exit 1; }
+grep -q '"particles_lost": 0' "$work/run/summary.json" || { echo "FAIL: particles lost"; exit 1; }
+grep -q 'frames.h5:/frames/000000/position' "$work/run/frames.xdmf" || { echo "FAIL: xdmf index"; exit 1; }
+if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
+  /usr/bin/python3 - "$work/run/frames.h5" <<'PY'
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+frames = sorted(f["frames"].keys())
+assert len(frames) >= 3, frames
+for k in frames:
+    g = f["frames"][k]
+    n = g["pressure"].shape[0]
+    assert g["position"].shape == (n, 3) and g["velocity"].shape == (n, 3) and g["type"].shape == (n,)
+    assert (g["position"][:, 2] == 0).all(), "2D runs write z = 0"
+    assert "time" in g.attrs
+print("ok   frames.h5:", len(frames), "frames of", n, "particles")
+PY
+fi
+echo "ok   run folder contract"

@@ -1,0 +1,111 @@
+#include "engine/probes.hpp"
+#include "engine/simulation.hpp"
+#include "scene/build.hpp"
+#include "scene/scene.hpp"
+#include "support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace slosh;
+
+namespace {
+
+// A CI-sized 2D tank: 0.3 m wide, water 0.2 m deep, l0 = 0.01 m (600 particles), 1.5 s.
+std::string small_tank(const std::string& extra = "") {
+  return R"(format = 1
+name = "small-tank"
+dimension = 2
+[simulation]
+l0 = 0.01
+end_time = 1.5
+[fluid]
+density = 1000.0
+viscosity = 1.0e-6
+[fluid.region]
+kind = "tank"
+fill_height = 0.2
+[[walls]]
+name = "tank"
+shape = "box"
+min = [0.0, 0.0]
+max = [0.3, 0.4]
+)" + extra;
+}
+
+struct RunResult {
+  double bottom_pressure_mean = 0;  // Pa, over the last 0.5 s
+  double max_speed = 0;             // m/s over the run
+  std::size_t lost = 0;
+  bool finite = true;
+  double profile_rms = 0;           // Pa, rms of P - rho g (h - l0/2 - y) over non-surface particles at the end
+  std::vector<double> final_positions;
+};
+
+RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
+  const scene::Scene sc = scene::load_scene(test::write_temp("small-tank.toml", small_tank(extra)));
+  scene::Setup<2> setup = scene::build_setup<2>(sc);
+  engine::Simulation<2> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles));
+  RunResult r;
+  double sum = 0;
+  int samples = 0;
+  while (sim.time() < sc.end_time && (steps_limit < 0 || static_cast<int>(sim.steps()) < steps_limit)) {
+    const engine::StepReport rep = sim.step(1e300);
+    r.lost += rep.lost;
+    if (rep.lost) break;
+    for (const auto& v : sim.particles().velocity) r.max_speed = std::max(r.max_speed, v.norm());
+    if (sim.time() >= sc.end_time - 0.5) {
+      sum += engine::sample_pressure<2>(sim.particles(), engine::Vec<2>(0.15, 0.0), sim.model().re);
+      ++samples;
+    }
+  }
+  r.bottom_pressure_mean = samples ? sum / samples : 0.0;
+  const auto& p = sim.particles();
+  double sq = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r.finite &= p.position[i].allFinite() && std::isfinite(p.pressure[i]);
+    r.final_positions.push_back(p.position[i].x());
+    r.final_positions.push_back(p.position[i].y());
+    if (p.is_surface[i]) continue;
+    const double expected = 1000.0 * 9.81 * (0.2 - 0.005 - p.position[i].y());
+    sq += (p.pressure[i] - expected) * (p.pressure[i] - expected);
+    ++count;
+  }
+  r.profile_rms = std::sqrt(sq / std::max(count, 1));
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("water at rest in a small 2D tank holds hydrostatic pressure, loses nothing", "[slow][hydrostatic]") {
+  const RunResult r = run_small_tank();
+  CHECK(r.lost == 0);
+  CHECK(r.finite);
+  // MPS puts P = 0 on the surface particles, half a spacing below the nominal free surface, so
+  // the discrete solution is rho g (h - l0/2): a first-order offset of l0 / (2h) = 2.5 % here.
+  // Beyond that offset the bottom probe must agree within 1 %.
+  const double theory = 1000.0 * 9.81 * 0.2;
+  constexpr double kSurfaceOffset = 0.01 / (2 * 0.2);
+  constexpr double kTolerance = 0.01;
+  CHECK(std::abs(r.bottom_pressure_mean - theory) / theory <= kSurfaceOffset + kTolerance);
+  CHECK(std::abs(r.bottom_pressure_mean - theory * (1 - kSurfaceOffset)) / theory <= kTolerance);
+  // Every particle's pressure follows the hydrostatic line: rms deviation within 2 % of the bottom value.
+  CHECK(r.profile_rms <= 0.02 * theory);
+  // At rest means at rest: speeds stay far below the free-fall speed over a spacing, sqrt(2 g l0) = 0.44 m/s.
+  CHECK(r.max_speed < 0.05);
+}
+
+TEST_CASE("a run repeated with the same thread count is bit-for-bit identical", "[slow][determinism]") {
+  const RunResult a = run_small_tank("", 200), b = run_small_tank("", 200);
+  REQUIRE(a.final_positions.size() == b.final_positions.size());
+  CHECK(a.final_positions == b.final_positions);
+}
+
+TEST_CASE("physics terms switched off still give a stable tank at rest", "[slow][hydrostatic]") {
+  const RunResult r = run_small_tank("[model]\nviscosity = false\nartificial_viscosity = false\n", 400);
+  CHECK(r.lost == 0);
+  CHECK(r.finite);
+  CHECK(r.max_speed < 0.05);
+}

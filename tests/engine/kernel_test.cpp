@@ -1,0 +1,43 @@
+#include "engine/model.hpp"
+
+#include <catch2/catch.hpp>
+
+using slosh::engine::kernel_weight;
+
+TEST_CASE("kernel is one at the origin, zero at and beyond re", "[kernel]") {
+  const double re = 0.021;
+  CHECK(kernel_weight(0.0, re) == 1.0);
+  CHECK(kernel_weight(re, re) == 0.0);
+  CHECK(kernel_weight(1.5 * re, re) == 0.0);
+  CHECK(kernel_weight(0.5 * re, re) == Approx(std::pow(1.0 - 0.25, 3)).epsilon(1e-15));
+}
+
+TEST_CASE("kernel decreases monotonically inside its support", "[kernel]") {
+  const double re = 1.0;
+  double previous = kernel_weight(0.0, re);
+  for (int k = 1; k <= 1000; ++k) {
+    const double w = kernel_weight(k * 1e-3, re);
+    REQUIRE(w <= previous);
+    previous = w;
+  }
+}
+
+TEST_CASE("kernel meets zero smoothly at re: value, slope and curvature vanish", "[kernel]") {
+  // w = (1 - s^2)^3 with s = r/re has a triple root at s = 1, so w, w' and w'' are 0 there.
+  const double re = 1.0, h = 1e-4;
+  const double w1 = kernel_weight(re - h, re), w2 = kernel_weight(re - 2 * h, re);
+  const double slope = (w1 - 0.0) / h;                      // one-sided difference at re
+  const double curvature = (w2 - 2 * w1 + 0.0) / (h * h);
+  CHECK(std::abs(slope) < 1e-6);      // O(h^2) for a triple root: (2h)^3/h ~ 8e-8
+  CHECK(std::abs(curvature) < 1e-2);  // O(h): about 48 h
+}
+
+TEST_CASE("lattice constants match a hand count in 2D at re = 2.1 l0", "[kernel]") {
+  double n0, count0, lambda;
+  slosh::engine::lattice_constants<2>(1.0, 2.1, n0, count0, lambda);
+  // Neighbours within 2.1: 4 at distance 1, 4 at sqrt 2, 4 at 2 (12 in all).
+  const double w1 = kernel_weight(1.0, 2.1), w2 = kernel_weight(std::sqrt(2.0), 2.1), w3 = kernel_weight(2.0, 2.1);
+  CHECK(count0 == 12);
+  CHECK(n0 == Approx(4 * (w1 + w2 + w3)).epsilon(1e-14));
+  CHECK(lambda == Approx((4 * w1 + 8 * w2 + 16 * w3) / (w1 + w2 + w3)).epsilon(1e-14));
+}

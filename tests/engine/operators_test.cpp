@@ -1,0 +1,128 @@
+#include "engine/operators.hpp"
+#include "support.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace slosh::engine;
+
+namespace {
+
+template <int D>
+Model<D> unit_model(double l0) {
+  ModelOptions o;
+  o.l0 = l0;
+  return compile_model<D>(o, FluidOptions{}, Vec<D>::Zero(), 1.0);
+}
+
+template <int D>
+void check_linear_gradient(int cells) {
+  const double l0 = 0.01;
+  const Model<D> model = unit_model<D>(l0);
+  const auto pts = slosh::test::lattice<D>(cells, l0, 0.2);
+  const NeighbourList list = slosh::test::neighbours_of<D>(pts, model.list_radius);
+  std::vector<Mat<D>> C;
+  const std::size_t fallbacks = correction_matrices<D>(model, pts, list, nullptr, C);
+  Vec<D> slope;
+  for (int a = 0; a < D; ++a) slope[a] = 1000.0 * (a + 1) - 700.0 * a * a;  // Pa/m
+  std::vector<double> phi(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) phi[i] = 3924.0 + slope.dot(pts[i]);
+  std::vector<Vec<D>> grad;
+  gradient<D>(model, pts, list, nullptr, C, phi, grad);
+  // Exact wherever the correction matrix is used: the interior and most of the boundary.
+  const Mat<D> plain = (double(D) / model.n0) * Mat<D>::Identity();
+  std::size_t exact = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (C[i] == plain) continue;  // fallback particle (a lattice corner): not claimed exact
+    INFO("particle " << i);
+    REQUIRE((grad[i] - slope).norm() <= 1e-9 * slope.norm());
+    ++exact;
+  }
+  CHECK(exact + fallbacks == pts.size());
+  CHECK(fallbacks < pts.size() / 4);
+}
+
+}  // namespace
+
+TEST_CASE("corrected gradient reproduces a linear field exactly on a perturbed lattice, 2D", "[operators]") {
+  check_linear_gradient<2>(14);
+}
+
+TEST_CASE("corrected gradient reproduces a linear field exactly on a perturbed lattice, 3D", "[operators]") {
+  check_linear_gradient<3>(8);
+}
+
+TEST_CASE("near-singular moment matrices fall back to the plain MPS gradient", "[operators]") {
+  const Model<2> model = unit_model<2>(0.01);
+  // Three collinear particles: the moment matrix has rank one.
+  std::vector<Vec<2>> pts = {Vec<2>(0, 0), Vec<2>(0.01, 0), Vec<2>(0.02, 0)};
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  std::vector<Mat<2>> C;
+  CHECK(correction_matrices<2>(model, pts, list, nullptr, C) == 3);
+  CHECK(C[1].isApprox((2.0 / model.n0) * Mat<2>::Identity()));
+}
+
+TEST_CASE("Laplacian of a quadratic field: exact on a lattice, refined form closer on a perturbed one", "[operators]") {
+  // phi = x^2 + y^2 has lap phi = 4 in 2D. On the regular lattice lambda (eq. 9) is defined so that
+  // the MPS Laplacian is exact for this field at full support; perturbing the lattice by
+  // +-jitter l0 adds an error of the order of the jitter (the second moments of the cloud lose
+  // their isotropy), and the refined Laplacian's L_i term removes the first-order part of it.
+  const double l0 = 0.01;
+  const Model<2> model = unit_model<2>(l0);
+  auto interior = [&](const Vec<2>& p, int cells) {
+    return (p.array() > 3 * l0).all() && (p.array() < (cells - 3) * l0).all();
+  };
+  for (double jitter : {0.0, 0.05}) {
+    const int cells = 20;
+    const auto pts = slosh::test::lattice<2>(cells, l0, jitter);
+    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    std::vector<double> phi(pts.size()), lap_std, lap_ref;
+    for (std::size_t i = 0; i < pts.size(); ++i) phi[i] = pts[i].squaredNorm();
+    std::vector<Mat<2>> C;
+    std::vector<Vec<2>> L;
+    correction_matrices<2>(model, pts, list, nullptr, C);
+    laplacian_correction_vectors<2>(model, pts, list, nullptr, L);
+    laplacian<2>(model, pts, list, nullptr, nullptr, nullptr, phi, lap_std);
+    laplacian<2>(model, pts, list, nullptr, &L, &C, phi, lap_ref);
+    double err_std = 0, err_ref = 0;
+    int count = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (!interior(pts[i], cells)) continue;
+      err_std += (lap_std[i] - 4.0) * (lap_std[i] - 4.0);
+      err_ref += (lap_ref[i] - 4.0) * (lap_ref[i] - 4.0);
+      ++count;
+    }
+    err_std = std::sqrt(err_std / count) / 4.0;
+    err_ref = std::sqrt(err_ref / count) / 4.0;
+    INFO("jitter " << jitter << ": rms relative error standard " << err_std << ", refined " << err_ref);
+    if (jitter == 0.0) {
+      CHECK(err_std < 1e-10);
+      CHECK(err_ref < 1e-10);
+    } else {
+      // The error scales with the jitter: a relative error of a few times the jitter at most.
+      constexpr double kErrorPerJitter = 4.0;
+      CHECK(err_ref < kErrorPerJitter * jitter);
+      CHECK(err_ref <= err_std);
+    }
+  }
+}
+
+TEST_CASE("velocity divergence of a linear field: exact (gradient form) and close (lattice form)", "[operators]") {
+  const double l0 = 0.01;
+  const Model<2> model = unit_model<2>(l0);
+  const auto pts = slosh::test::lattice<2>(16, l0, 0.0);
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  std::vector<Mat<2>> C;
+  correction_matrices<2>(model, pts, list, nullptr, C);
+  std::vector<Vec<2>> u(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) u[i] = Vec<2>(2.0 * pts[i].x() + pts[i].y(), -0.5 * pts[i].y());  // div = 1.5 /s
+  std::vector<double> div_g, div_l;
+  divergence<2>(model, Divergence::gradient, pts, list, nullptr, C, u, div_g);
+  divergence<2>(model, Divergence::lattice, pts, list, nullptr, C, u, div_l);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!((pts[i].array() > 4 * l0).all() && (pts[i].array() < 12 * l0).all())) continue;
+    CHECK(div_g[i] == Approx(1.5).epsilon(1e-10));
+    // Shepard averages of a linear field at r_i +- l0 e_a are exact where the support around
+    // each side point is symmetric; on the regular interior lattice it is.
+    CHECK(div_l[i] == Approx(1.5).epsilon(1e-9));
+  }
+}

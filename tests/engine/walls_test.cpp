@@ -1,0 +1,158 @@
+#include "engine/operators.hpp"
+#include "engine/walls.hpp"
+#include "geometry/mesh.hpp"
+#include "support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace slosh::engine;
+namespace geo = slosh::geometry;
+
+TEMPLATE_TEST_CASE_SIG("stamp frame is orthonormal, right-handed and maps e_x onto the wall normal", "[walls]", ((int D), D), 2, 3) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  std::vector<Vec<D>> normals = {Vec<D>::UnitX(), -Vec<D>::UnitX(), Vec<D>::UnitY(), -Vec<D>::UnitY()};
+  for (int k = 0; k < 200; ++k) {
+    Vec<D> n;
+    for (int a = 0; a < D; ++a) n[a] = g(rng);
+    normals.push_back(n.normalized());
+  }
+  for (const Vec<D>& n : normals) {
+    const Mat<D> R = stamp_frame<D>(n);
+    INFO("n = " << n.transpose());
+    REQUIRE((R * R.transpose() - Mat<D>::Identity()).norm() < 1e-12);
+    REQUIRE(R.determinant() == Approx(1.0).margin(1e-12));
+    REQUIRE((R * Vec<D>::UnitX() - n).norm() < 1e-12);
+  }
+}
+
+namespace {
+
+template <int D>
+struct FloorCase {
+  Model<D> model;
+  WallSet<D> walls;
+  std::vector<Vec<D>> pts;
+  WallContacts<D> contacts;
+  VirtualPoints<D> points;
+  NeighbourList list;
+};
+
+// One particle a height d above the floor in the middle of a unit box tank.
+template <int D>
+FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
+  FloorCase<D> c;
+  ModelOptions o;
+  o.l0 = 0.01;
+  o.stamp = stamp;
+  Vec<D> g = Vec<D>::Zero();
+  g[D - 1] = -9.81;
+  c.model = compile_model<D>(o, FluidOptions{}, g, 0.4);
+  if constexpr (D == 2) c.walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  else c.walls.add("tank", geo::make_triangle_index(geo::make_box(Vec<3>(0, 0, 0), Vec<3>(1, 1, 1))), true);
+  Vec<D> p = Vec<D>::Constant(0.5);
+  p[D - 1] = d_over_l0 * o.l0;
+  c.pts = {p};
+  c.contacts.resize(1);
+  c.contacts.invalidate();
+  update_contacts(c.walls, c.model, c.pts, c.contacts);
+  c.list = slosh::test::neighbours_of<D>(c.pts, c.model.list_radius);
+  make_wall_model<D>("gstop")->build(c.model, c.walls, c.pts, c.list, c.contacts, c.points);
+  return c;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("paper stamp: 9 points in 3D, 3 in 2D, all in the plane mirroring the particle", "[walls]", ((int D), D), 2, 3) {
+  const FloorCase<D> c = floor_case<D>("paper", 0.5);
+  REQUIRE(c.contacts.count[0] == 1);
+  const WallContact<D>& ct = c.contacts.contact[0][0];
+  CHECK(ct.distance == Approx(0.005).epsilon(1e-12));
+  CHECK(ct.normal[D - 1] == Approx(-1.0));
+  REQUIRE(c.points.count[0] == (D == 3 ? 9 : 3));
+  for (int k = c.points.begin(0); k < c.points.end(0); ++k) {
+    CHECK(c.points.offset[k].dot(ct.normal) == Approx(2.0 * ct.distance).epsilon(1e-12));  // eq. 32: 2 n_i
+    CHECK(c.points.source[k] == -1);
+    // eq. 33: P_k - P_i = rho g . (r_k - r_i) = rho g 2d below the particle
+    CHECK(c.points.pressure_offset[k] == Approx(1000.0 * 9.81 * 2.0 * 0.005).epsilon(1e-12));
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("layered stamp restores the full lattice density at every distance from the wall", "[walls]", ((int D), D), 2, 3) {
+  // A lattice particle at a wall distance of (k + 1/2) l0 misses the lattice points behind the
+  // wall; the layered stamp places exactly those, so n_i (fluid lattice + virtual) equals n0.
+  for (double d : {0.5, 1.5}) {
+    const FloorCase<D> c = floor_case<D>("layered", d);
+    const double l0 = c.model.l0;
+    double n_fluid = 0;
+    const int reach = 3;
+    for (int i = -reach; i <= reach; ++i)
+      for (int j = -reach; j <= reach; ++j)
+        for (int k = (D == 3 ? -reach : 0); k <= (D == 3 ? reach : 0); ++k) {
+          if (i == 0 && j == 0 && k == 0) continue;
+          Vec<D> off;
+          off[0] = i * l0;
+          if constexpr (D == 3) { off[1] = k * l0; off[2] = j * l0; } else off[1] = j * l0;
+          if (c.pts[0][D - 1] + off[D - 1] < 0.0) continue;  // behind the floor: no fluid there
+          n_fluid += kernel_weight(off.norm(), c.model.re);
+        }
+    double n_virtual = 0;
+    for (int k = c.points.begin(0); k < c.points.end(0); ++k) n_virtual += c.points.weight[k];
+    INFO("d = " << d << " l0");
+    CHECK(n_fluid + n_virtual == Approx(c.model.n0).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("a particle in a box corner gets one contact per wall and no double-stamped point", "[walls]") {
+  ModelOptions o;
+  o.l0 = 0.01;
+  o.stamp = "paper";
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.4);
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  std::vector<Vec<2>> pts = {Vec<2>(0.005, 0.005)};
+  WallContacts<2> contacts;
+  contacts.resize(1);
+  contacts.invalidate();
+  update_contacts(walls, model, pts, contacts);
+  REQUIRE(contacts.count[0] == 2);
+  VirtualPoints<2> vp;
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  make_wall_model<2>("gstop")->build(model, walls, pts, list, contacts, vp);
+  // The paper's stamps at a corner particle: the floor places (-1,-1), (0,-1), (1,-1) (in l0), the
+  // side wall (-1,0), (-1,1); its (-1,-1) lies behind the floor and is not placed twice.
+  REQUIRE(vp.count[0] == 5);
+  for (int a = vp.begin(0); a < vp.end(0); ++a)
+    for (int b = a + 1; b < vp.end(0); ++b) CHECK((vp.offset[a] - vp.offset[b]).norm() > 1e-6);
+}
+
+TEST_CASE("corrected gradient with G-StoP walls reproduces the hydrostatic field exactly next to the walls", "[walls]") {
+  // Virtual points carry P_k = P_i + rho g.(r_k - r_i): with P = rho g.(r - r_top) in the fluid the
+  // whole field is linear, and the corrected gradient (walls in the moment matrix) returns rho g.
+  ModelOptions o;
+  o.l0 = 0.01;
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
+  auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);  // fills [0, 0.2]^2: the lower half of the tank
+  WallContacts<2> contacts;
+  contacts.resize(pts.size());
+  contacts.invalidate();
+  update_contacts(walls, model, pts, contacts);
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  VirtualPoints<2> vp;
+  make_wall_model<2>("gstop")->build(model, walls, pts, list, contacts, vp);
+  std::vector<Mat<2>> C;
+  correction_matrices<2>(model, pts, list, &vp, C);
+  std::vector<double> P(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) P[i] = 1000.0 * 9.81 * (0.2 - pts[i].y());
+  std::vector<Vec<2>> grad;
+  gradient<2>(model, pts, list, &vp, C, P, grad);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (pts[i].y() > 0.15) continue;  // the top rows lack support above (a free surface), not a wall
+    INFO("particle at " << pts[i].transpose());
+    REQUIRE((grad[i] - Vec<2>(0.0, -9810.0)).norm() < 1e-8 * 9810.0);
+  }
+}

@@ -1,0 +1,144 @@
+#include "geometry/mesh.hpp"
+#include "geometry/primitives.hpp"
+#include "geometry/wall_index.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <random>
+
+using namespace slosh::geometry;
+
+namespace {
+
+// An irregular closed mesh: a box with one corner pulled out, so faces, edges and vertices of
+// several orientations are each nearest to some query point.
+TriangleMesh test_mesh() {
+  TriangleMesh m = make_box(Vec3(0, 0, 0), Vec3(0.3, 0.2, 0.1));
+  m.vertices[7] += Vec3(0.05, 0.04, 0.03);
+  return m;
+}
+
+Vec3 brute_force(const TriangleMesh& m, const Vec3& p, double& dist) {
+  dist = 1e300;
+  Vec3 best;
+  for (const auto& t : m.triangles) {
+    const Vec3 q = closest_point_on_triangle(p, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
+    if ((q - p).norm() < dist) { dist = (q - p).norm(); best = q; }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("Embree closest point equals brute force to 1e-9 m at faces, edges and vertices", "[geometry]") {
+  const TriangleMesh mesh = test_mesh();
+  const auto index = make_triangle_index(mesh);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.1, 0.45);
+  int on_vertex = 0, on_edge = 0, on_face = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3 p(u(rng), u(rng) * 0.7, u(rng) * 0.5);
+    double dist;
+    const Vec3 expected = brute_force(mesh, p, dist);
+    WallCandidate c[64];
+    const int n = index->query_within(p, dist + 0.01, c);
+    REQUIRE(n > 0);
+    INFO("query " << p.transpose());
+    REQUIRE(c[0].distance == Approx(dist).margin(1e-9));
+    REQUIRE((c[0].point - expected).norm() < 1e-9);
+    // Which feature is nearest: count the vertices and edges hit, to know the test covers them.
+    bool is_vertex = false;
+    for (const Vec3& v : mesh.vertices) is_vertex |= (v - expected).norm() < 1e-12;
+    int faces_sharing = 0;
+    for (int j = 0; j < n; ++j) faces_sharing += (c[j].distance - dist) < 1e-12;
+    if (is_vertex) ++on_vertex;
+    else if (faces_sharing >= 2) ++on_edge;
+    else ++on_face;
+  }
+  CHECK(on_vertex > 20);
+  CHECK(on_edge > 20);
+  CHECK(on_face > 20);
+}
+
+TEST_CASE("query_within returns every triangle within the radius, nearest first", "[geometry]") {
+  const TriangleMesh mesh = test_mesh();
+  const auto index = make_triangle_index(mesh);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.3);
+  for (int k = 0; k < 500; ++k) {
+    const Vec3 p(u(rng), u(rng) * 0.66, u(rng) * 0.33);
+    const double radius = 0.05;
+    int expected = 0;
+    for (const auto& t : mesh.triangles)
+      expected += (closest_point_on_triangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) - p).norm() <= radius;
+    WallCandidate c[64];
+    const int n = index->query_within(p, radius, c);
+    REQUIRE(n == expected);
+    for (int j = 1; j < n; ++j) REQUIRE(c[j - 1].distance <= c[j].distance);
+  }
+}
+
+TEST_CASE("face normals come back oriented towards the query point", "[geometry]") {
+  const auto index = make_triangle_index(make_box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  WallCandidate c[8];
+  REQUIRE(index->query_within(Vec3(0.5, 0.5, 0.02), 0.03, c) >= 1);
+  CHECK(c[0].face_normal.z() == Approx(1.0));  // inside the box, above the floor: +z
+  REQUIRE(index->query_within(Vec3(0.5, 0.5, -0.02), 0.03, c) >= 1);
+  CHECK(c[0].face_normal.z() == Approx(-1.0));
+}
+
+TEST_CASE("segment crossings are found exactly in 3D and 2D", "[geometry]") {
+  const auto box = make_triangle_index(make_box(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  double t;
+  Vec3 n;
+  REQUIRE(box->first_crossing(Vec3(0.5, 0.5, 1e-9), Vec3(0.5, 0.5, -1e-9), t, n));
+  CHECK(t == Approx(0.5).margin(1e-6));
+  CHECK(n.z() == Approx(1.0));  // oriented towards the start, inside
+  CHECK_FALSE(box->first_crossing(Vec3(0.5, 0.5, 0.2), Vec3(0.6, 0.4, 0.1), t, n));
+  const auto square = make_segment_index(make_rectangle(Vec2(0, 0), Vec2(1, 1)));
+  REQUIRE(square->first_crossing(Vec3(0.2, 0.01, 0), Vec3(0.25, -0.01, 0), t, n));
+  CHECK(t == Approx(0.5));
+  CHECK(n.y() == Approx(1.0));
+}
+
+TEST_CASE("inside tests: box, prism with a 30-degree corner, and a 2D polygon", "[geometry]") {
+  const auto box = make_triangle_index(make_box(Vec3(0, 0, 0), Vec3(1, 2, 3)));
+  CHECK(box->contains(Vec3(0.5, 1.0, 1.5)));
+  CHECK_FALSE(box->contains(Vec3(1.5, 1.0, 1.5)));
+  const std::vector<Vec2> section = {Vec2(0, 0), Vec2(1.6, 0), Vec2(0.8, 0.46)};
+  const TriangleMesh prism = make_prism(section, 0.0, 0.2);
+  CHECK(prism.triangles.size() == 8);
+  const auto p = make_triangle_index(prism);
+  CHECK(p->contains(Vec3(0.8, 0.1, 0.2)));
+  CHECK_FALSE(p->contains(Vec3(0.1, 0.1, 0.2)));  // above the 30-degree slope
+  const auto poly = make_segment_index(make_polygon(section, true));
+  CHECK(poly->contains(Vec3(0.8, 0.2, 0)));
+  CHECK_FALSE(poly->contains(Vec3(0.1, 0.2, 0)));
+}
+
+TEST_CASE("2D closest point on segments equals brute force", "[geometry]") {
+  const std::vector<Vec2> section = {Vec2(0, 0), Vec2(1.6, 0), Vec2(0.8, 0.46)};
+  const Polyline2D lines = make_polygon(section, true);
+  const auto index = make_segment_index(lines);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-0.2, 1.8);
+  for (int k = 0; k < 1000; ++k) {
+    const Vec2 p(u(rng), u(rng) * 0.4);
+    double best = 1e300;
+    for (const auto& s : lines.segments)
+      best = std::min(best, (closest_point_on_segment(p, lines.vertices[s[0]], lines.vertices[s[1]]) - p).norm());
+    WallCandidate c[4];
+    REQUIRE(index->query_within(Vec3(p.x(), p.y(), 0), best + 1e-3, c) >= 1);
+    REQUIRE(c[0].distance == Approx(best).margin(1e-12));
+  }
+}
+
+TEST_CASE("mesh import: missing, empty and garbage files are clear errors", "[geometry]") {
+  CHECK_THROWS_WITH(load_mesh("/nonexistent/tank.stl", 1.0), Catch::Contains("not found"));
+  const std::string empty = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/slosh-empty.stl";
+  { std::FILE* f = std::fopen(empty.c_str(), "w"); std::fclose(f); }
+  CHECK_THROWS_WITH(load_mesh(empty, 1.0), Catch::Contains("empty"));
+  const std::string garbage = empty + ".obj";
+  { std::FILE* f = std::fopen(garbage.c_str(), "w"); std::fputs("v 0 0 0\nv 1 0 0\nl 1 2\n", f); std::fclose(f); }
+  CHECK_THROWS_WITH(load_mesh(garbage, 1.0), Catch::Contains("no triangles") || Catch::Contains("cannot be read"));
+}

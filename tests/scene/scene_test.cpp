@@ -1,0 +1,127 @@
+#include "core/error.hpp"
+#include "scene/build.hpp"
+#include "scene/scene.hpp"
+#include "support.hpp"
+
+#include <catch2/catch.hpp>
+
+using namespace slosh;
+
+namespace {
+
+const std::string kValid = R"(format = 1
+dimension = 2
+[simulation]
+l0 = 0.02
+end_time = 0.1
+[fluid]
+density = 1000.0
+[fluid.region]
+kind = "tank"
+fill_height = 0.2
+[[walls]]
+name = "tank"
+shape = "box"
+min = [0.0, 0.0]
+max = [0.4, 0.4]
+[[probes]]
+name = "bottom_centre"
+position = [0.2, 0.0]
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("a valid scene loads with the paper's defaults", "[scene]") {
+  const scene::Scene s = scene::load_scene(test::write_temp("valid.toml", kValid));
+  CHECK(s.dimension == 2);
+  CHECK(s.model.l0 == 0.02);
+  CHECK(s.model.gamma == 0.01);
+  CHECK(s.model.collision_b == 0.1);
+  CHECK(s.model.av_alpha == 0.01);
+  CHECK(s.model.courant == 0.2);
+  CHECK(s.gravity.y() == -9.81);
+  REQUIRE(s.probes.size() == 1);
+  const scene::Setup<2> setup = scene::build_setup<2>(s);
+  CHECK(setup.particles.size() == 20 * 10);  // 0.4 / 0.02 by 0.2 / 0.02
+  CHECK(setup.particles.pressure[0] == Approx(1000 * 9.81 * (0.2 - 0.01)));
+}
+
+TEST_CASE("--set overrides any value, with TOML syntax or a bare word", "[scene]") {
+  const std::string path = test::write_temp("override.toml", kValid);
+  const scene::Scene s = scene::load_scene(path, {"simulation.l0=0.01", "model.gamma=0.03", "model.stamp=paper", "walls.0.max=[0.5, 0.4]"});
+  CHECK(s.model.l0 == 0.01);
+  CHECK(s.model.gamma == 0.03);
+  CHECK(s.model.stamp == "paper");
+  CHECK(s.walls[0].max.x() == 0.5);
+  CHECK_THROWS_WITH(scene::load_scene(path, {"simulation.l0"}), Catch::Contains("KEY=VALUE"));
+  CHECK_THROWS_WITH(scene::load_scene(path, {"model.bogus=1"}), Catch::Contains("unknown key 'model.bogus'"));
+}
+
+TEST_CASE("bad scenes are errors that name the file, the line and the key", "[scene]") {
+  SECTION("malformed TOML") {
+    const std::string p = test::write_temp("malformed.toml", replaced(kValid, "end_time = 0.1", "end_time = = 0.1"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("malformed.toml") && Catch::Contains("malformed TOML"));
+  }
+  SECTION("unknown key, with its line") {
+    const std::string p = test::write_temp("unknown.toml", replaced(kValid, "end_time = 0.1", "end_time = 0.1\nendtime = 5"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("unknown.toml:6") && Catch::Contains("unknown key 'simulation.endtime'"));
+  }
+  SECTION("wrong type") {
+    const std::string p = test::write_temp("type.toml", replaced(kValid, "l0 = 0.02", "l0 = \"fine\""));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("type.toml:4") && Catch::Contains("simulation.l0 must be a number"));
+  }
+  SECTION("l0 <= 0") {
+    for (const char* bad : {"l0 = 0.0", "l0 = -0.01"}) {
+      const std::string p = test::write_temp("l0.toml", replaced(kValid, "l0 = 0.02", bad));
+      CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("simulation.l0") && Catch::Contains("positive"));
+    }
+  }
+  SECTION("missing required key") {
+    const std::string p = test::write_temp("missing.toml", replaced(kValid, "end_time = 0.1\n", ""));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("missing the required key 'end_time'"));
+  }
+  SECTION("missing scene file") {
+    CHECK_THROWS_WITH(scene::load_scene("/nonexistent/scene.toml"), Catch::Contains("scene file not found"));
+  }
+  SECTION("empty scene file") {
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("empty.toml", "")), Catch::Contains("empty"));
+  }
+  SECTION("nonsense parameter") {
+    const std::string p = test::write_temp("beta.toml", kValid + "[model]\nbeta1 = 1.5\n");
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("model.beta1"));
+  }
+}
+
+TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene]") {
+  SECTION("missing mesh file") {
+    std::string text = replaced(replaced(kValid, "dimension = 2", "dimension = 3"), "shape = \"box\"\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]",
+                                "shape = \"mesh\"\nfile = \"no-such-tank.stl\"");
+    text = replaced(text, "position = [0.2, 0.0]", "position = [0.2, 0.0, 0.0]");
+    const scene::Scene s = scene::load_scene(test::write_temp("mesh.toml", text));
+    CHECK_THROWS_WITH(scene::build_setup<3>(s), Catch::Contains("wall 'tank'") && Catch::Contains("not found"));
+  }
+  SECTION("empty mesh file") {
+    test::write_temp("empty.stl", "");
+    std::string text = replaced(replaced(kValid, "dimension = 2", "dimension = 3"), "shape = \"box\"\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]",
+                                "shape = \"mesh\"\nfile = \"empty.stl\"");
+    text = replaced(text, "position = [0.2, 0.0]", "position = [0.2, 0.0, 0.0]");
+    const scene::Scene s = scene::load_scene(test::write_temp("mesh-empty.toml", text));
+    CHECK_THROWS_WITH(scene::build_setup<3>(s), Catch::Contains("empty"));
+  }
+  SECTION("fluid box outside the tank") {
+    const std::string text = replaced(kValid, "kind = \"tank\"\nfill_height = 0.2", "kind = \"box\"\nmin = [0.3, 0.0]\nmax = [0.6, 0.2]");
+    const scene::Scene s = scene::load_scene(test::write_temp("outside.toml", text));
+    CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("reaches outside the tank"));
+  }
+  SECTION("fill below the floor") {
+    const std::string text = replaced(kValid, "fill_height = 0.2", "fill_height = -0.1");
+    const scene::Scene s = scene::load_scene(test::write_temp("below.toml", text));
+    CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("holds no particle"));
+  }
+}
