@@ -39,9 +39,13 @@ class Reader {
   Reader(const Value& table, std::string section, std::string file) : t_(table), section_(std::move(section)), file_(std::move(file)) {
     if (!t_.is_table()) throw InputError(fmt::format("{}: [{}] must be a table", where(t_), section_));
   }
-  bool has(const std::string& key) const { return t_.as_table().count(key) > 0; }
+  bool has(const std::string& key) const {
+    asked_.insert(key);
+    return t_.as_table().count(key) > 0;
+  }
   const Value& raw(const std::string& key) {
     used_.insert(key);
+    asked_.insert(key);
     return t_.as_table().at(key);
   }
   std::string key_name(const std::string& key) const { return section_.empty() ? key : section_ + "." + key; }
@@ -104,7 +108,7 @@ class Reader {
     for (const auto& [key, value] : t_.as_table())
       if (!used_.count(key)) {
         std::string known;
-        for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
+        for (const auto& k : asked_) known += (known.empty() ? "" : ", ") + k;
         throw InputError(fmt::format("{}: unknown key '{}' in [{}]; known keys here: {}", where(value), key_name(key),
                                      section_.empty() ? "top level" : section_, known));
       }
@@ -119,6 +123,7 @@ class Reader {
   std::string section_;
   std::string file_;
   std::set<std::string> used_;
+  mutable std::set<std::string> asked_;  // every key this section reads, for the error listing
 };
 
 Eigen::Vector3d vec3(const std::vector<double>& v) {
@@ -197,7 +202,19 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     std::string msg = e.what();
     std::string location;
     const auto at = msg.find("--> ");
-    if (at != std::string::npos) location = msg.substr(at + 4, msg.find('\n', at) - at - 4);
+    if (at != std::string::npos) {
+      location = msg.substr(at + 4, msg.find('\n', at) - at - 4);
+      // toml11 prints the offending source line as " N | text" below the file name.
+      for (std::size_t pos = msg.find('\n', at); pos != std::string::npos; pos = msg.find('\n', pos + 1)) {
+        const std::size_t bar = msg.find(" | ", pos);
+        if (bar == std::string::npos || msg.find('\n', pos + 1) < bar) continue;
+        const std::string num = msg.substr(pos + 1, bar - pos - 1);
+        if (num.find_first_not_of(" 0123456789") == std::string::npos && num.find_first_of("0123456789") != std::string::npos) {
+          location += ":" + num.substr(num.find_first_of("0123456789"));
+          break;
+        }
+      }
+    }
     const std::string first = msg.substr(0, msg.find('\n'));
     throw InputError(fmt::format("{}: malformed TOML ({}){}", path, first, location.empty() ? "" : " at " + location));
   } catch (const std::exception& e) {
@@ -366,7 +383,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     }
   }
   top.finish();
-  engine::validate(scene.model, scene.fluid);
+  try {
+    engine::validate(scene.model, scene.fluid);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", path, e.what()));
+  }
   if (scene.model.wall_model != "gstop" && scene.model.wall_model != "erp")
     throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\"", path, scene.model.wall_model));
   return scene;

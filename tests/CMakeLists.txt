@@ -13,6 +13,7 @@ add_executable(slosh_tests
   support.cpp
 )
 target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine Catch2::Catch2)
+target_include_directories(slosh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slosh_tests PRIVATE SLOSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME unit COMMAND slosh_tests "~[slow]")
 add_test(NAME validation COMMAND slosh_tests "[slow]")

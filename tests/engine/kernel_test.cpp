@@ -39,5 +39,5 @@ TEST_CASE("lattice constants match a hand count in 2D at re = 2.1 l0", "[kernel]
   const double w1 = kernel_weight(1.0, 2.1), w2 = kernel_weight(std::sqrt(2.0), 2.1), w3 = kernel_weight(2.0, 2.1);
   CHECK(count0 == 12);
   CHECK(n0 == Approx(4 * (w1 + w2 + w3)).epsilon(1e-14));
-  CHECK(lambda == Approx((4 * w1 + 8 * w2 + 16 * w3) / (w1 + w2 + w3)).epsilon(1e-14));
+  CHECK(lambda == Approx((w1 + 2 * w2 + 4 * w3) / (w1 + w2 + w3)).epsilon(1e-14));  // sum r^2 w / sum w
 }

@@ -121,8 +121,10 @@ TEST_CASE("velocity divergence of a linear field: exact (gradient form) and clos
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (!((pts[i].array() > 4 * l0).all() && (pts[i].array() < 12 * l0).all())) continue;
     CHECK(div_g[i] == Approx(1.5).epsilon(1e-10));
-    // Shepard averages of a linear field at r_i +- l0 e_a are exact where the support around
-    // each side point is symmetric; on the regular interior lattice it is.
-    CHECK(div_l[i] == Approx(1.5).epsilon(1e-9));
+    // Eq. 25 averages over i's neighbours only: around the side point r_i + l0 e_a that cloud is
+    // cut at re + skin from r_i, not symmetrically, so a linear field comes back with a small bias
+    // (measured 0.046 % on this lattice). Bound: 0.1 %.
+    constexpr double kLatticeDivergenceBias = 1e-3;
+    CHECK(div_l[i] == Approx(1.5).epsilon(kLatticeDivergenceBias));
   }
 }
