@@ -26,6 +26,21 @@ void lattice_constants(double l0, double re, double& n0, double& count0, double&
 }
 
 template <int D>
+double flat_surface_asymmetry(double l0, double re) {
+  const int reach = static_cast<int>(std::ceil(re / l0)) + 1;
+  const int kz = (D == 3) ? reach : 0;
+  double down = 0.0;  // the sum points straight down into the fluid; only its vertical part survives
+  for (int i = -reach; i <= reach; ++i)
+    for (int k = -kz; k <= kz; ++k)
+      for (int j = -reach; j <= 0; ++j) {  // j: the vertical index; the particle's own row included
+        if (i == 0 && j == 0 && k == 0) continue;
+        const double r = l0 * std::sqrt(double(i * i + j * j + k * k));
+        down += kernel_weight(r, re) * (-j * l0);
+      }
+  return down;
+}
+
+template <int D>
 Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, const Vec<D>& gravity, double fluid_height) {
   Model<D> m;
   m.options = options;
@@ -36,6 +51,7 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   m.list_radius = m.re + options.neighbour_skin * options.l0;
   lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
   m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
+  m.surface_asymmetry0 = flat_surface_asymmetry<D>(m.l0, m.re);
   m.fluid_height = fluid_height;
   const double g = gravity.norm();
   // Free-fall speed over the fluid height: the largest speed a gravity-driven flow reaches.
@@ -47,6 +63,8 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
 
 template void lattice_constants<2>(double, double, double&, double&, double&);
 template void lattice_constants<3>(double, double, double&, double&, double&);
+template double flat_surface_asymmetry<2>(double, double);
+template double flat_surface_asymmetry<3>(double, double);
 template Model<2> compile_model<2>(const ModelOptions&, const FluidOptions&, const Vec<2>&, double);
 template Model<3> compile_model<3>(const ModelOptions&, const FluidOptions&, const Vec<3>&, double);
 

@@ -16,6 +16,7 @@ struct Model {
   double n0 = 0;         // particle number density of a full lattice (eq. 5)
   double count0 = 0;     // N0, neighbour count of a full lattice (eq. 20)
   double lambda = 0;     // m^2, eq. 9 on the full lattice
+  double surface_asymmetry0 = 0;  // m, |sum r_ij w_ij| of a particle on a flat free surface of the lattice
   double laplacian_scale = 0;  // 2d / (lambda n0), 1/m^2
   double dt_max = 0;     // s
   double av_sound_speed = 0;  // m/s
@@ -25,6 +26,10 @@ struct Model {
 // Lattice constants n0, N0, lambda of a simple-cubic lattice of spacing l0 around one point.
 template <int D>
 void lattice_constants(double l0, double re, double& n0, double& count0, double& lambda);
+
+// |sum r_j w_j| over the lattice half-space below a particle on a flat free surface (m).
+template <int D>
+double flat_surface_asymmetry(double l0, double re);
 
 template <int D>
 Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, const Vec<D>& gravity, double fluid_height);

@@ -48,6 +48,32 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
   });
 }
 
+// Eq. 19-20 and the asymmetry test: particle i is on the free surface when n_i < beta1 n0 and
+// N_i < beta2 N0 and its neighbours (virtual points included) sit on one side of it,
+// |sum r_ij w_ij| >= surface_asymmetry |F_flat| (Khayyer, Gotoh & Shao 2009). Writes 1/0 per
+// particle and returns the count.
+template <int D>
+std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                         const VirtualPoints<D>* walls, const std::vector<double>& n, const std::vector<int>& count,
+                         std::vector<std::uint8_t>& is_surface) {
+  const ModelOptions& o = model.options;
+  const double n_limit = o.beta1 * model.n0, count_limit = o.beta2 * model.count0;
+  const double asymmetry_limit = o.surface_asymmetry * model.surface_asymmetry0;
+  is_surface.resize(pos.size());
+  return parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    bool surface = n[i] < n_limit && count[i] < count_limit;
+    if (surface && asymmetry_limit > 0.0) {
+      Vec<D> f = Vec<D>::Zero();
+      for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double, double w) { f += w * r; });
+      if (walls)
+        for (int k = walls->begin(i); k < walls->end(i); ++k) f += walls->weight[k] * walls->offset[k];
+      surface = f.norm() >= asymmetry_limit;
+    }
+    is_surface[i] = surface ? 1 : 0;
+    return surface ? 1 : 0;
+  }, [](std::size_t a, std::size_t b) { return a + b; });
+}
+
 // Eq. 6-7: C_i, the inverse of the moment matrix M_i = sum w r (x) r / r^2, so that the gradient
 // of any linear field is exact. Where M_i is near-singular (smallest eigenvalue below
 // gradient_fallback_ratio n0/d: free surface, few neighbours) C_i = (d/n0) I, the plain MPS gradient.

@@ -44,9 +44,13 @@ struct ModelOptions {
   int ppe_max_iterations = 2000;
   bool clamp_negative_pressure = true;  // P < 0 set to 0 after the solve (PNU-MPS practice, avoids tensile instability)
 
-  // Free surface (eq. 19-20): surface when n_i < beta1 n0 and N_i < beta2 N0.
+  // Free surface (eq. 19-20): surface when n_i < beta1 n0 and N_i < beta2 N0, and the neighbours
+  // sit on one side: |sum r_ij w_ij| >= surface_asymmetry times its value on a flat lattice
+  // surface (Khayyer, Gotoh & Shao 2009). The last test keeps a sparse patch inside the fluid, whose
+  // neighbours surround it, off the free surface (0 disables it).
   double beta1 = 0.97;
   double beta2 = 0.85;
+  double surface_asymmetry = 0.2;
 
   // Collision model (eq. 21).
   double collision_distance = 0.85;  // in l0

@@ -139,12 +139,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   {
     ScopedTimer t(times_.operators);
     number_density(model_, pos, list_, &virtual_, particles_.number_density, count_);
-    const double n_limit = o.beta1 * model_.n0, count_limit = o.beta2 * model_.count0;
-    report.surface_particles = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
-      const bool surface = particles_.number_density[i] < n_limit && count_[i] < count_limit;
-      particles_.is_surface[i] = surface ? 1 : 0;
-      return surface ? 1 : 0;
-    }, [](std::size_t a, std::size_t b) { return a + b; });
+    report.surface_particles = free_surface(model_, pos, list_, &virtual_, particles_.number_density, count_, particles_.is_surface);
     report.gradient_fallbacks = correction_matrices(model_, pos, list_, &virtual_, C_);
     Lp = nullptr;
     Cp = nullptr;

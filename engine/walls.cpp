@@ -19,6 +19,14 @@ const double kSameWallCos = std::cos(25.0 * M_PI / 180.0);
 constexpr double kPlaneToleranceRatio = 1e-9;
 // Candidates kept per wall and per query; more than enough for meshes a few times finer than l0.
 constexpr int kCandidatesPerWall = 48;
+// A virtual point stands for fluid mirrored through the wall, so it is placed only where its mirror
+// image lies in fluid: where the kernel sum over i and its neighbours at the mirror point reaches
+// this fraction of its value at a site of a full lattice (1 + n0). On a lattice the ratio is about
+// 0.77 or more inside the fluid and on the free surface row (truncation of the neighbour list
+// included), and about 0.23 one layer above the free surface. Without the rule the stamp of a
+// particle where a wall meets the free surface reaches above the water line, and the pressures
+// extrapolated there drive a slow instability from the tank's top corners.
+constexpr double kMirrorSupportFraction = 0.5;
 
 struct TaggedCandidate {
   geometry::WallCandidate c;
@@ -244,7 +252,7 @@ class GStoP final : public WallModel<D> {
   }
 
   void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-             const NeighbourList&, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
+             const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
     const int per_contact = points_per_contact(model);
     out.offsets.resize(n + 1);
@@ -261,6 +269,7 @@ class GStoP final : public WallModel<D> {
     const int layers = paper ? 1 : layer_count(model);
     const int half = paper ? 1 : lateral_reach(model);
     const double l0 = model.l0, re = model.re, rho = model.fluid.density;
+    const double support_needed = kMirrorSupportFraction * (1.0 + model.n0);
     parallel_for(n, [&](std::size_t i) {
       int k = out.offsets[i];
       const auto& cs = contacts.contact[i];
@@ -282,8 +291,20 @@ class GStoP final : public WallModel<D> {
               bool covered = false;  // behind an earlier (nearer) contact's plane: already stamped there
               for (int e = 0; e < c && !covered; ++e) covered = off.dot(cs[e].normal) > cs[e].distance;
               if (covered) continue;
+              // Reflection through the wall plane (eq. 35); at a corner a mirror that lands behind
+              // another contact's plane is reflected through that one too.
+              Vec<D> mirror = off - 2.0 * (off.dot(nh) - d) * nh;
+              for (int e = 0; e < contacts.count[i]; ++e) {
+                if (e == c) continue;
+                const double behind = mirror.dot(cs[e].normal) - cs[e].distance;
+                if (behind > 0.0) mirror -= 2.0 * behind * cs[e].normal;
+              }
+              double support = kernel_weight(mirror.norm(), re);
+              for (int s = list.begin(i); s < list.end(i); ++s)
+                support += kernel_weight((positions[list.index[s]] - positions[i] - mirror).norm(), re);
+              if (support < support_needed) continue;
               out.offset[k] = off;
-              out.mirror[k] = off - 2.0 * (off.dot(nh) - d) * nh;  // reflection through the wall plane (eq. 35)
+              out.mirror[k] = mirror;
               out.weight[k] = w;
               out.source[k] = -1;
               out.pressure_offset[k] = rho * g_apparent.dot(off);

@@ -344,6 +344,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.clamp_negative_pressure = m.boolean("clamp_negative_pressure", o.clamp_negative_pressure);
     o.beta1 = m.number("beta1", o.beta1);
     o.beta2 = m.number("beta2", o.beta2);
+    o.surface_asymmetry = m.number("surface_asymmetry", o.surface_asymmetry);
     o.collision_distance = m.number("collision_distance", o.collision_distance);
     o.collision_b = m.number("collision_b", o.collision_b);
     o.av_alpha = m.number("av_alpha", o.av_alpha);

@@ -128,3 +128,32 @@ TEST_CASE("velocity divergence of a linear field: exact (gradient form) and clos
     CHECK(div_l[i] == Approx(1.5).epsilon(kLatticeDivergenceBias));
   }
 }
+
+TEST_CASE("free surface: the top row of a block is surface, a sparse patch inside is not", "[operators]") {
+  const double l0 = 0.01;
+  ModelOptions o;
+  o.l0 = l0;
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  auto pts = slosh::test::lattice<2>(16, l0, 0.0);
+  // Open a hole: drop two particles next to (7.5, 7.5) l0, so that particle falls below both
+  // beta1 n0 and beta2 N0 although fluid surrounds it.
+  const Vec<2> centre(7.5 * l0, 7.5 * l0);
+  std::vector<Vec<2>> kept;
+  for (const auto& p : pts)
+    if ((p - (centre + Vec<2>(l0, 0))).norm() > 1e-9 && (p - (centre - Vec<2>(l0, 0))).norm() > 1e-9) kept.push_back(p);
+  const NeighbourList list = slosh::test::neighbours_of<2>(kept, model.list_radius);
+  std::vector<double> n;
+  std::vector<int> count;
+  number_density<2>(model, kept, list, nullptr, n, count);
+  std::vector<std::uint8_t> surface;
+  free_surface<2>(model, kept, list, nullptr, n, count, surface);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const bool top_row = kept[i].y() > 15 * l0;
+    if (top_row) CHECK(surface[i] == 1);
+    if ((kept[i] - centre).norm() < 1e-9) {
+      CHECK(n[i] < o.beta1 * model.n0);  // the plain eq. 19-20 test would flag it ...
+      CHECK(count[i] < o.beta2 * model.count0);
+      CHECK(surface[i] == 0);            // ... the asymmetry test does not: its neighbours surround it
+    }
+  }
+}

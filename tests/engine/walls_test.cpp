@@ -40,7 +40,9 @@ struct FloorCase {
   NeighbourList list;
 };
 
-// One particle a height d above the floor in the middle of a unit box tank.
+// A lattice particle a height d above the floor of a unit box tank, amid a block of lattice fluid
+// around it (virtual points are placed only where their mirror image has fluid). Particle 0 is the
+// one under test.
 template <int D>
 FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
   FloorCase<D> c;
@@ -52,10 +54,21 @@ FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
   c.model = compile_model<D>(o, FluidOptions{}, g, 0.4);
   if constexpr (D == 2) c.walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
   else c.walls.add("tank", geo::make_triangle_index(geo::make_box(Vec<3>(0, 0, 0), Vec<3>(1, 1, 1))), true);
-  Vec<D> p = Vec<D>::Constant(0.5);
-  p[D - 1] = d_over_l0 * o.l0;
+  const double l0 = o.l0;
+  Vec<D> p = Vec<D>::Constant(50.5 * l0);
+  p[D - 1] = d_over_l0 * l0;
   c.pts = {p};
-  c.contacts.resize(1);
+  const int lateral = 5, rows = 8;
+  for (int i = -lateral; i <= lateral; ++i)
+    for (int k = (D == 3 ? -lateral : 0); k <= (D == 3 ? lateral : 0); ++k)
+      for (int j = 0; j < rows; ++j) {
+        Vec<D> q = p;
+        q[0] += i * l0;
+        if constexpr (D == 3) q[1] += k * l0;
+        q[D - 1] = (j + 0.5) * l0;
+        if ((q - p).norm() > 1e-12) c.pts.push_back(q);
+      }
+  c.contacts.resize(c.pts.size());
   c.contacts.invalidate();
   update_contacts(c.walls, c.model, c.pts, c.contacts);
   c.list = slosh::test::neighbours_of<D>(c.pts, c.model.list_radius);
@@ -112,9 +125,11 @@ TEST_CASE("a particle in a box corner gets one contact per wall and no double-st
   const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.4);
   WallSet<2> walls;
   walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
-  std::vector<Vec<2>> pts = {Vec<2>(0.005, 0.005)};
+  std::vector<Vec<2>> pts;  // a block of lattice fluid in the corner; particle 0 sits in the corner itself
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i) pts.emplace_back((i + 0.5) * 0.01, (j + 0.5) * 0.01);
   WallContacts<2> contacts;
-  contacts.resize(1);
+  contacts.resize(pts.size());
   contacts.invalidate();
   update_contacts(walls, model, pts, contacts);
   REQUIRE(contacts.count[0] == 2);
