@@ -50,8 +50,9 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
 
 // Eq. 19-20 and the asymmetry test: particle i is on the free surface when n_i < beta1 n0 and
 // N_i < beta2 N0 and its neighbours (virtual points included) sit on one side of it,
-// |sum r_ij w_ij| >= surface_asymmetry |F_flat| (Khayyer, Gotoh & Shao 2009). Writes 1/0 per
-// particle and returns the count.
+// |sum r_ij w_ij| >= surface_asymmetry |F_flat| (Khayyer, Gotoh & Shao 2009). A sparse particle
+// (n_i < sparse_surface n0: spray, a droplet, a lone particle with no neighbours at all) is surface
+// whatever its asymmetry. Writes 1/0 per particle and returns the count.
 template <int D>
 std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
                          const VirtualPoints<D>* walls, const std::vector<double>& n, const std::vector<int>& count,
@@ -59,10 +60,11 @@ std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, 
   const ModelOptions& o = model.options;
   const double n_limit = o.beta1 * model.n0, count_limit = o.beta2 * model.count0;
   const double asymmetry_limit = o.surface_asymmetry * model.surface_asymmetry0;
+  const double sparse_limit = o.sparse_surface * model.n0;
   is_surface.resize(pos.size());
   return parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
     bool surface = n[i] < n_limit && count[i] < count_limit;
-    if (surface && asymmetry_limit > 0.0) {
+    if (surface && asymmetry_limit > 0.0 && n[i] >= sparse_limit && count[i] > 0) {
       Vec<D> f = Vec<D>::Zero();
       for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double, double w) { f += w * r; });
       if (walls)

@@ -25,6 +25,7 @@ void validate(const ModelOptions& m, const FluidOptions& f) {
   require(finite(m.beta1) && m.beta1 > 0.0 && m.beta1 <= 1.0, "model.beta1", "must lie in (0, 1]", m.beta1);
   require(finite(m.beta2) && m.beta2 > 0.0 && m.beta2 <= 1.0, "model.beta2", "must lie in (0, 1]", m.beta2);
   require(finite(m.surface_asymmetry) && m.surface_asymmetry >= 0.0 && m.surface_asymmetry < 1.0, "model.surface_asymmetry", "must lie in [0, 1)", m.surface_asymmetry);
+  require(finite(m.sparse_surface) && m.sparse_surface >= 0.0 && m.sparse_surface <= m.beta1, "model.sparse_surface", "must lie in [0, beta1]", m.sparse_surface);
   require(finite(m.collision_distance) && m.collision_distance > 0.0 && m.collision_distance < 1.0, "model.collision_distance", "must lie in (0, 1) (units of l0)", m.collision_distance);
   require(finite(m.collision_b) && m.collision_b >= 0.0 && m.collision_b <= 1.0, "model.collision_b", "must lie in [0, 1]; the paper uses 0.1", m.collision_b);
   require(finite(m.av_alpha) && m.av_alpha >= 0.0, "model.av_alpha", "must be >= 0; the paper uses 0.01", m.av_alpha);

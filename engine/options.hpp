@@ -51,6 +51,7 @@ struct ModelOptions {
   double beta1 = 0.97;
   double beta2 = 0.85;
   double surface_asymmetry = 0.2;
+  double sparse_surface = 0.8;  // n_i < sparse_surface n0 is surface whatever its asymmetry (spray, droplets)
 
   // Collision model (eq. 21).
   double collision_distance = 0.85;  // in l0

@@ -47,17 +47,25 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   const ModelOptions& o = model.options;
   const double rho = model.fluid.density, n0 = model.n0, scale = model.laplacian_scale;
 
-  // Unknowns: every particle not on the free surface.
+  // Unknowns: every particle not on the free surface that has a fluid neighbour within re (a row
+  // without one would be empty: such a particle is held at P = 0 like the surface).
   row_of_.resize(n);
   particle_of_.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    row_of_[i] = is_surface[i] ? -1 : static_cast<int>(particle_of_.size());
-    if (!is_surface[i]) particle_of_.push_back(static_cast<int>(i));
+    bool has_neighbour = false;
+    if (!is_surface[i])
+      for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>&, double, double) { has_neighbour = true; });
+    row_of_[i] = has_neighbour ? static_cast<int>(particle_of_.size()) : -1;
+    if (has_neighbour) particle_of_.push_back(static_cast<int>(i));
   }
   const std::size_t m = particle_of_.size();
   result.unknowns = m;
-  bool has_foreign_sources = false;
-  for (int s : walls.source) has_foreign_sources |= (s >= 0);
+  // Only the points in use count: slots past count[i] hold stale values.
+  const bool has_foreign_sources = parallel_reduce(n, false, [&](std::size_t i) {
+    for (int k = walls.begin(i); k < walls.end(i); ++k)
+      if (walls.source[k] >= 0) return true;
+    return false;
+  }, [](bool a, bool b) { return a || b; });
   result.symmetric = (L == nullptr) && !has_foreign_sources;
 
   // One row of A = -lap and of b; entries merged by column and sorted, diagonal included.
@@ -122,6 +130,7 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   if (m > 0) {
     using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
     const bool use_cg = o.solver == PpeSolver::cg || (o.solver == PpeSolver::automatic && result.symmetric);
+    result.used_cg = use_cg;
     if (use_cg && o.preconditioner == Preconditioner::incomplete_cholesky) {
       Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
       run_solver(s, A_, b_, x_, o, result);

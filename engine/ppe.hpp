@@ -22,7 +22,8 @@ struct PpeResult {
   int iterations = 0;
   double residual = 0.0;  // relative residual |Ax - b| / |b| reported by the solver
   bool converged = true;
-  bool symmetric = true;
+  bool symmetric = true;  // CG was eligible (standard Laplacian, self-sourced wall points)
+  bool used_cg = false;
   double assembly_seconds = 0.0;
   double solve_seconds = 0.0;
 };

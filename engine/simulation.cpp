@@ -43,6 +43,7 @@ void Simulation<D>::build_neighbours() {
   ScopedTimer t(times_.neighbours);
   grid_.build(particles_.position);
   build_neighbour_list(grid_, particles_.position, model_.list_radius, list_);
+  remove_pairs_across_walls(particles_.position, contacts_, list_, list_scratch_);
   list_positions_ = particles_.position;
 }
 

@@ -87,6 +87,7 @@ class Simulation {
   std::vector<Mat<D>> C_;
   std::vector<double> divergence_;
   std::vector<int> count_;
+  std::vector<int> list_scratch_;
 };
 
 }  // namespace slosh::engine

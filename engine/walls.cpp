@@ -211,6 +211,47 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
 }
 
 template <int D>
+std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, const WallContacts<D>& contacts,
+                                      NeighbourList& list, std::vector<int>& scratch) {
+  const std::size_t n = positions.size();
+  auto behind = [&](std::size_t a, std::size_t b) {  // b behind one of a's walls
+    for (int c = 0; c < contacts.count[a]; ++c) {
+      const WallContact<D>& ct = contacts.contact[a][c];
+      if ((positions[b] - positions[a]).dot(ct.normal) > ct.distance) return true;
+    }
+    return false;
+  };
+  const bool any = parallel_reduce(n, false, [&](std::size_t i) { return contacts.count[i] > 0; },
+                                   [](bool a, bool b) { return a || b; });
+  if (!any) return 0;
+  scratch.resize(list.index.size());
+  std::vector<int>& kept = list.offsets;  // reuse: kept counts first, offsets after the prefix sum
+  std::vector<int> old_offsets = list.offsets;
+  parallel_for(n, [&](std::size_t i) {
+    int w = old_offsets[i];
+    for (int s = old_offsets[i]; s < old_offsets[i + 1]; ++s) {
+      const int j = list.index[s];
+      if (behind(i, static_cast<std::size_t>(j)) || behind(static_cast<std::size_t>(j), i)) continue;
+      scratch[static_cast<std::size_t>(w++)] = j;
+    }
+    kept[i + 1] = w - old_offsets[i];
+  });
+  kept[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) kept[i + 1] += kept[i];
+  const std::size_t removed = list.index.size() - static_cast<std::size_t>(kept[n]);
+  if (removed == 0) {
+    list.offsets = old_offsets;
+    return 0;
+  }
+  parallel_for(n, [&](std::size_t i) {
+    std::copy(scratch.begin() + old_offsets[i], scratch.begin() + old_offsets[i] + (kept[i + 1] - kept[i]),
+              list.index.begin() + kept[i]);
+  });
+  list.index.resize(static_cast<std::size_t>(kept[n]));
+  return removed;
+}
+
+template <int D>
 Mat<D> stamp_frame(const Vec<D>& n) {
   Mat<D> R;
   if constexpr (D == 2) {
@@ -345,13 +386,92 @@ class GStoP final : public WallModel<D> {
   static int lateral_reach(const Model<D>& m) { return static_cast<int>(std::floor(m.re / m.l0)); }
 };
 
+// ERP, the explicitly represented polygon wall (Mitsume et al. 2015; Shin & Park 2023, section
+// 3.2): each fluid neighbour j of i (and i itself) is mirrored through the plane of each contact,
+// r_j' = q + R (r_j - q) with R = I - 2 n (x) n (eq. 27-28). The mirror carries j's pressure with
+// the hydrostatic difference between its two positions, P_j' = P_j + rho (g - a_wall).(r_j' - r_j)
+// (eq. 29), and j's velocity reflected for no-slip, u_j' = 2 u_wall - u_j (eq. 30). Unlike G-StoP
+// its points depend on fluid particles (the PPE matrix is then not symmetric: BiCGSTAB), and
+// where fluid is scarce (an acute corner) so are they: the weakness the paper measures.
+template <int D>
+class Erp final : public WallModel<D> {
+ public:
+  const char* name() const override { return "erp"; }
+  int points_per_contact(const Model<D>&) const override { return -1; }  // depends on the neighbours
+
+  void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
+             const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
+    const std::size_t n = positions.size();
+    out.offsets.resize(n + 1);
+    out.count.resize(n);
+    out.offsets[0] = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      out.offsets[i + 1] = out.offsets[i] + contacts.count[i] * (list.end(i) - list.begin(i) + 1);
+    const std::size_t capacity = static_cast<std::size_t>(out.offsets[n]);
+    for (auto* v : {&out.offset, &out.mirror, &out.velocity}) v->resize(capacity);
+    out.weight.resize(capacity);
+    out.source.resize(capacity);
+    out.pressure_offset.resize(capacity);
+    out.contact.resize(capacity);
+    const double re = model.re, rho = model.fluid.density;
+    parallel_for(n, [&](std::size_t i) {
+      int k = out.offsets[i];
+      const auto& cs = contacts.contact[i];
+      for (int c = 0; c < contacts.count[i]; ++c) {
+        const Vec<D>& nh = cs[c].normal;
+        const Vec<D> q = positions[i] + cs[c].distance * nh;  // the wall point nearest i
+        const Mat<D> R = reflection_matrix<D>(nh);
+        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall);
+        auto mirror_of = [&](int j) {
+          const Vec<D> rel = positions[j] - q;
+          if (rel.dot(nh) >= 0.0) return;  // on or behind the wall: nothing to mirror
+          const Vec<D> image = q + R * rel;
+          const Vec<D> off = image - positions[i];
+          const double w = kernel_weight(off.norm(), re);
+          if (w <= 0.0) return;
+          for (int e = 0; e < c; ++e)
+            if (off.dot(cs[e].normal) > cs[e].distance) return;  // behind an earlier wall: already mirrored there
+          out.offset[k] = off;
+          out.mirror[k] = positions[j] - positions[i];
+          out.weight[k] = w;
+          out.source[k] = j;
+          out.pressure_offset[k] = rho * g_apparent.dot(image - positions[j]);
+          out.velocity[k].setZero();
+          out.contact[k] = static_cast<std::int8_t>(c);
+          ++k;
+        };
+        mirror_of(static_cast<int>(i));
+        for (int s = list.begin(i); s < list.end(i); ++s) mirror_of(list.index[s]);
+      }
+      out.count[i] = k - out.offsets[i];
+    });
+  }
+
+  void set_velocities(const Model<D>&, const WallSet<D>& walls, const std::vector<Vec<D>>&,
+                      const std::vector<Vec<D>>& velocities, const NeighbourList&, const WallContacts<D>& contacts,
+                      VirtualPoints<D>& pts) const override {
+    parallel_for(contacts.count.size(), [&](std::size_t i) {
+      for (int k = pts.begin(i); k < pts.end(i); ++k) {
+        const Vec<D> u_wall = walls.velocity(contacts.contact[i][pts.contact[k]].wall);
+        pts.velocity[k] = 2.0 * u_wall - velocities[pts.source[k]];
+      }
+    });
+  }
+};
+
 }  // namespace
 
-std::vector<std::string> wall_model_names() { return {"gstop"}; }
+template <int D>
+Mat<D> reflection_matrix(const Vec<D>& n) {
+  return Mat<D>::Identity() - 2.0 * n * n.transpose();
+}
+
+std::vector<std::string> wall_model_names() { return {"gstop", "erp"}; }
 
 template <int D>
 std::unique_ptr<WallModel<D>> make_wall_model(const std::string& name) {
   if (name == "gstop") return std::make_unique<GStoP<D>>();
+  if (name == "erp") return std::make_unique<Erp<D>>();
   std::string known;
   for (const auto& k : wall_model_names()) known += (known.empty() ? "" : ", ") + k;
   throw InputError(fmt::format("simulation.wall_model = \"{}\" is unknown; known wall models: {}", name, known));
@@ -367,6 +487,10 @@ template GuardStats stop_crossings<2>(const WallSet<2>&, const Model<2>&, const 
 template GuardStats stop_crossings<3>(const WallSet<3>&, const Model<3>&, const WallContacts<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&);
 template GuardStats keep_clearance<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&, WallContacts<2>&);
 template GuardStats keep_clearance<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&, WallContacts<3>&);
+template std::size_t remove_pairs_across_walls<2>(const std::vector<Vec<2>>&, const WallContacts<2>&, NeighbourList&, std::vector<int>&);
+template std::size_t remove_pairs_across_walls<3>(const std::vector<Vec<3>>&, const WallContacts<3>&, NeighbourList&, std::vector<int>&);
+template Mat<2> reflection_matrix<2>(const Vec<2>&);
+template Mat<3> reflection_matrix<3>(const Vec<3>&);
 template Mat<2> stamp_frame<2>(const Vec<2>&);
 template Mat<3> stamp_frame<3>(const Vec<3>&);
 template std::unique_ptr<WallModel<2>> make_wall_model<2>(const std::string&);

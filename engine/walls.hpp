@@ -78,6 +78,14 @@ template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
                                WallContacts<D>& contacts);
 
+// Removes from the list every pair (i, j) that a wall separates: j lies behind one of i's contact
+// planes or i behind one of j's. The list stays symmetric. Without walls in reach (closed tanks,
+// fluid on one side only) nothing is removed; with a thin baffle, the fluid on its two sides stops
+// seeing through it. scratch holds the filtered indices between the passes. Returns pairs removed.
+template <int D>
+std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, const WallContacts<D>& contacts,
+                                      NeighbourList& list, std::vector<int>& scratch);
+
 struct GuardStats {
   std::size_t crossings_stopped = 0;  // moves that would have crossed a wall
   std::size_t pushed_out = 0;         // particles moved back to the guard distance
@@ -131,10 +139,14 @@ class WallModel {
                               const WallContacts<D>& contacts, VirtualPoints<D>& points) const = 0;
 };
 
-// The registry of wall models by name ("gstop"). Throws InputError listing the known names.
+// The registry of wall models by name ("gstop", "erp"). Throws InputError listing the known names.
 template <int D>
 std::unique_ptr<WallModel<D>> make_wall_model(const std::string& name);
 std::vector<std::string> wall_model_names();
+
+// Eq. 27: the reflection R = I - 2 n (x) n through a plane of unit normal n (ERP's mirror).
+template <int D>
+Mat<D> reflection_matrix(const Vec<D>& n);
 
 // Orthonormal stamp frame: column 0 is n (unit), the others span the wall plane. Built with
 // Rodrigues' rotation of e_x onto n (eq. 31 as NOTES.md corrects it), so R e_x = n and R R^T = I.

@@ -2,6 +2,7 @@
 #include "scene/scene.hpp"
 
 #include "core/error.hpp"
+#include "engine/walls.hpp"
 
 #include <toml.hpp>
 
@@ -345,6 +346,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.beta1 = m.number("beta1", o.beta1);
     o.beta2 = m.number("beta2", o.beta2);
     o.surface_asymmetry = m.number("surface_asymmetry", o.surface_asymmetry);
+    o.sparse_surface = m.number("sparse_surface", o.sparse_surface);
     o.collision_distance = m.number("collision_distance", o.collision_distance);
     o.collision_b = m.number("collision_b", o.collision_b);
     o.av_alpha = m.number("av_alpha", o.av_alpha);
@@ -389,8 +391,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", path, e.what()));
   }
-  if (scene.model.wall_model != "gstop" && scene.model.wall_model != "erp")
-    throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\"", path, scene.model.wall_model));
+  {
+    const auto known = engine::wall_model_names();
+    if (std::find(known.begin(), known.end(), scene.model.wall_model) == known.end())
+      throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\" or \"erp\"", path, scene.model.wall_model));
+  }
   return scene;
 }
 

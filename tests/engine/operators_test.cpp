@@ -135,12 +135,12 @@ TEST_CASE("free surface: the top row of a block is surface, a sparse patch insid
   o.l0 = l0;
   const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
   auto pts = slosh::test::lattice<2>(16, l0, 0.0);
-  // Open a hole: drop two particles next to (7.5, 7.5) l0, so that particle falls below both
-  // beta1 n0 and beta2 N0 although fluid surrounds it.
+  // A symmetric gap: drop the two opposite diagonal neighbours of (7.5, 7.5) l0. That particle then
+  // has n = 0.87 n0 < beta1 n0 and N = 10 < beta2 N0, yet fluid surrounds it on every side.
   const Vec<2> centre(7.5 * l0, 7.5 * l0);
   std::vector<Vec<2>> kept;
   for (const auto& p : pts)
-    if ((p - (centre + Vec<2>(l0, 0))).norm() > 1e-9 && (p - (centre - Vec<2>(l0, 0))).norm() > 1e-9) kept.push_back(p);
+    if ((p - (centre + Vec<2>(l0, l0))).norm() > 1e-9 && (p - (centre - Vec<2>(l0, l0))).norm() > 1e-9) kept.push_back(p);
   const NeighbourList list = slosh::test::neighbours_of<2>(kept, model.list_radius);
   std::vector<double> n;
   std::vector<int> count;
@@ -153,7 +153,21 @@ TEST_CASE("free surface: the top row of a block is surface, a sparse patch insid
     if ((kept[i] - centre).norm() < 1e-9) {
       CHECK(n[i] < o.beta1 * model.n0);  // the plain eq. 19-20 test would flag it ...
       CHECK(count[i] < o.beta2 * model.count0);
+      CHECK(n[i] >= o.sparse_surface * model.n0);  // not spray
       CHECK(surface[i] == 0);            // ... the asymmetry test does not: its neighbours surround it
     }
   }
+}
+
+TEST_CASE("free surface: a lone particle is surface, so the PPE never gets an empty row", "[operators]") {
+  ModelOptions o;
+  o.l0 = 0.01;
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  std::vector<Vec<2>> pts = {Vec<2>(0, 0), Vec<2>(1, 1)};  // 1 m apart
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  std::vector<double> n;
+  std::vector<int> count;
+  number_density<2>(model, pts, list, nullptr, n, count);
+  std::vector<std::uint8_t> surface;
+  CHECK(free_surface<2>(model, pts, list, nullptr, n, count, surface) == 2);
 }

@@ -143,31 +143,81 @@ TEST_CASE("a particle in a box corner gets one contact per wall and no double-st
     for (int b = a + 1; b < vp.end(0); ++b) CHECK((vp.offset[a] - vp.offset[b]).norm() > 1e-6);
 }
 
-TEST_CASE("corrected gradient with G-StoP walls reproduces the hydrostatic field exactly next to the walls", "[walls]") {
-  // Virtual points carry P_k = P_i + rho g.(r_k - r_i): with P = rho g.(r - r_top) in the fluid the
-  // whole field is linear, and the corrected gradient (walls in the moment matrix) returns rho g.
+TEMPLATE_TEST_CASE_SIG("ERP mirror: the reflection is orthogonal and its own inverse", "[walls]", ((int D), D), 2, 3) {
+  std::mt19937 rng(4);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 100; ++k) {
+    Vec<D> n;
+    for (int a = 0; a < D; ++a) n[a] = g(rng);
+    n.normalize();
+    const Mat<D> R = reflection_matrix<D>(n);
+    REQUIRE((R * R.transpose() - Mat<D>::Identity()).norm() < 1e-13);
+    REQUIRE((R * R - Mat<D>::Identity()).norm() < 1e-13);  // the mirror of a mirror is the point itself
+    REQUIRE((R * n + n).norm() < 1e-13);                   // the normal flips
+    REQUIRE(R.determinant() == Approx(-1.0));
+  }
+}
+
+// Contract for every registered wall model: virtual points carry the hydrostatic extension of
+// the pressure, so with P = rho g.(r - r_top) in the fluid the whole field is linear and the
+// corrected gradient (walls in the moment matrix) returns rho g next to the walls too.
+TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to the walls", "[walls]") {
+  for (const std::string& name : wall_model_names()) {
+    ModelOptions o;
+    o.l0 = 0.01;
+    o.wall_model = name;
+    const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+    WallSet<2> walls;
+    walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
+    auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);  // fills [0, 0.2]^2: the lower half of the tank
+    WallContacts<2> contacts;
+    contacts.resize(pts.size());
+    contacts.invalidate();
+    update_contacts(walls, model, pts, contacts);
+    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    VirtualPoints<2> vp;
+    make_wall_model<2>(name)->build(model, walls, pts, list, contacts, vp);
+    std::vector<Mat<2>> C;
+    correction_matrices<2>(model, pts, list, &vp, C);
+    std::vector<double> P(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) P[i] = 1000.0 * 9.81 * (0.2 - pts[i].y());
+    std::vector<Vec<2>> grad;
+    gradient<2>(model, pts, list, &vp, C, P, grad);
+    std::size_t with_walls = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (pts[i].y() > 0.15) continue;  // the top rows lack support above (a free surface), not a wall
+      with_walls += vp.count[i] > 0;
+      INFO(name << ": particle at " << pts[i].transpose());
+      REQUIRE((grad[i] - Vec<2>(0.0, -9810.0)).norm() < 1e-8 * 9810.0);
+    }
+    CHECK(with_walls > 0);
+  }
+}
+
+TEST_CASE("ERP mirrors fluid particles through the wall, with the hydrostatic pressure difference", "[walls]") {
   ModelOptions o;
   o.l0 = 0.01;
   const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
   WallSet<2> walls;
-  walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
-  auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);  // fills [0, 0.2]^2: the lower half of the tank
+  walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  auto pts = slosh::test::lattice<2>(12, 0.01, 0.0);
+  for (auto& p : pts) p.x() += 0.4;  // away from the side walls: only the floor is within reach
   WallContacts<2> contacts;
   contacts.resize(pts.size());
   contacts.invalidate();
   update_contacts(walls, model, pts, contacts);
   const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
   VirtualPoints<2> vp;
-  make_wall_model<2>("gstop")->build(model, walls, pts, list, contacts, vp);
-  std::vector<Mat<2>> C;
-  correction_matrices<2>(model, pts, list, &vp, C);
-  std::vector<double> P(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) P[i] = 1000.0 * 9.81 * (0.2 - pts[i].y());
-  std::vector<Vec<2>> grad;
-  gradient<2>(model, pts, list, &vp, C, P, grad);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (pts[i].y() > 0.15) continue;  // the top rows lack support above (a free surface), not a wall
-    INFO("particle at " << pts[i].transpose());
-    REQUIRE((grad[i] - Vec<2>(0.0, -9810.0)).norm() < 1e-8 * 9810.0);
+  make_wall_model<2>("erp")->build(model, walls, pts, list, contacts, vp);
+  const std::size_t i = 5;  // on the bottom row, (5.5 l0 + 0.4, 0.5 l0)
+  REQUIRE(contacts.count[i] == 1);
+  REQUIRE(vp.count[i] > 0);
+  for (int k = vp.begin(i); k < vp.end(i); ++k) {
+    const int j = vp.source[k];
+    REQUIRE(j >= 0);
+    const Vec<2> image = pts[i] + vp.offset[k];
+    CHECK(image.x() == Approx(pts[j].x()));
+    CHECK(image.y() == Approx(-pts[j].y()));                                    // mirrored through y = 0
+    CHECK(vp.pressure_offset[k] == Approx(1000.0 * 9.81 * 2.0 * pts[j].y()));  // rho g times the drop
   }
 }
