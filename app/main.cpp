@@ -1,4 +1,5 @@
 // slosh: sloshing and tank-flow analysis with the enhanced PNU-MPS method and G-StoP walls.
+#include "app/check_mesh.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
 
@@ -24,8 +25,25 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet,-q", quiet, "No progress line");
   run->add_flag("--trace", trace, "One line per step on stderr (dt, free-surface count, PPE iterations, collisions, guard)");
 
+  slosh::app::CheckMeshFlags check;
+  double fill_ratio = -1.0, fill_height = -1.0;
+  CLI::App* cm = app.add_subcommand("check-mesh", "Check a CAD tank mesh: topology, orientation, volume, units, fill, hard spots at l0. "
+                                                  "Exit 0 usable, 1 usable with warnings, 2 not usable");
+  cm->add_option("FILE", check.file, "Mesh file (any format assimp reads: STL, OBJ, PLY, OFF, glTF, ...)")->required();
+  cm->add_option("--l0", check.options.l0, "Particle spacing (m) for the hard-spot checks and the particle count")->check(CLI::PositiveNumber);
+  cm->add_option("--scale", check.scale, "Multiply coordinates by this (0.001 for millimetres)")->check(CLI::PositiveNumber);
+  auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(CLI::Range(0.0, 1.0));
+  cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
+  cm->add_flag("--json", check.json, "Machine-readable report");
+  cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL");
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (cm->parsed()) {
+      check.options.fill_ratio = fill_ratio;
+      check.options.fill_height = fill_height;
+      return slosh::app::check_mesh_command(check);
+    }
     if (threads > 0) omp_set_num_threads(threads);
     const slosh::scene::Scene scene = slosh::scene::load_scene(scene_path, overrides);
     slosh::app::RunFlags flags;

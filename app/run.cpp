@@ -62,6 +62,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   namespace fs = std::filesystem;
   // Everything that can fail on input fails here, before the run folder exists.
   scene::Setup<D> setup = scene::build_setup<D>(scene);
+  for (const auto& w : setup.warnings) std::fprintf(stderr, "slosh: warning: %s\n", w.c_str());
   std::vector<double> probe_radius;
   for (const auto& p : scene.probes) probe_radius.push_back(p.radius > 0.0 ? p.radius : setup.model.re);
   const std::size_t n = setup.particles.size();

@@ -3,6 +3,7 @@
 add_library(slosh_geometry
   mesh.cpp
   mesh_import.cpp
+  mesh_check.cpp
   wall_index.cpp
 )
 target_link_libraries(slosh_geometry

@@ -44,8 +44,9 @@ Polyline2D make_polygon(const std::vector<Vec2>& vertices, bool closed);
 TriangleMesh make_prism(const std::vector<Vec2>& section_xz, double y0, double y1);
 
 // Reads any format assimp knows (STL, OBJ, PLY, OFF, glTF, ...), joins all meshes of the file,
-// merges identical vertices and multiplies coordinates by scale. Throws InputError naming the file.
-TriangleMesh load_mesh(const std::string& path, double scale);
+// merges identical vertices (unless join_vertices is false: check-mesh wants to see duplicates)
+// and multiplies coordinates by scale. Throws InputError naming the file.
+TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices = true);
 
 // Signed area (m^2) of a closed polygon; positive when counter-clockwise.
 double signed_area(const std::vector<Vec2>& polygon);

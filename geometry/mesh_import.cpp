@@ -10,7 +10,7 @@
 
 namespace slosh::geometry {
 
-TriangleMesh load_mesh(const std::string& path, double scale) {
+TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: mesh file not found; check the path (relative paths are taken from the scene file's folder)", path));
@@ -22,7 +22,9 @@ TriangleMesh load_mesh(const std::string& path, double scale) {
   // Keep only triangles; points and lines are dropped so that a file without faces is reported.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+      path, aiProcess_Triangulate | aiProcess_SortByPType | (join_vertices ? aiProcess_JoinIdenticalVertices : 0));
+  if (scene == nullptr && std::string(importer.GetErrorString()).find("No meshes remaining") != std::string::npos)
+    throw InputError(fmt::format("{}: contains no triangles (only points or lines?); a wall must be a surface mesh", path));
   if (scene == nullptr)
     throw InputError(fmt::format("{}: cannot be read as a mesh ({}); export it as STL, OBJ or PLY", path, importer.GetErrorString()));
 

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/mesh_check.hpp"
 #include "geometry/wall_index.hpp"
 
 namespace slosh::scene {
@@ -21,6 +22,16 @@ Setup<D> build_setup(const Scene& scene) {
         geometry::TriangleMesh mesh = w.shape == "box"     ? geometry::make_box(w.min, w.max)
                                       : w.shape == "prism" ? geometry::make_prism(w.vertices, w.y0, w.y1)
                                                            : geometry::load_mesh(w.file, w.scale);
+        if (w.shape == "mesh") {
+          // The same checks as `slosh check-mesh`: a tank that cannot hold fluid is refused.
+          const geometry::MeshReport report = geometry::check_mesh(mesh, {}, false);
+          for (const auto& f : report.findings) {
+            if (f.severity == geometry::Verdict::unusable && w.is_closed)
+              throw InputError(fmt::format("{} ({}); {}. Run slosh check-mesh {} for the full report", f.what, w.file, f.action, w.file));
+            if (f.severity != geometry::Verdict::usable && f.what.find("extent") == std::string::npos)
+              setup.warnings.push_back(fmt::format("wall '{}': {}; {}", w.name, f.what, f.action));
+          }
+        }
         setup.walls.add(w.name, geometry::make_triangle_index(std::move(mesh)), w.is_closed);
       }
     } catch (const InputError& e) {

@@ -11,6 +11,7 @@ struct Setup {
   engine::WallSet<D> walls;
   engine::ParticleSet<D> particles;
   double free_surface_level = 0;  // m, along -gravity
+  std::vector<std::string> warnings;  // mesh-check warnings on the walls, one line each
 };
 
 // Throws InputError naming the wall or region at fault.

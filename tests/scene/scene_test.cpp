@@ -114,6 +114,15 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
     const scene::Scene s = scene::load_scene(test::write_temp("mesh-empty.toml", text));
     CHECK_THROWS_WITH(scene::build_setup<3>(s), Catch::Contains("empty"));
   }
+  SECTION("an open mesh as a closed tank is refused with check-mesh's reason") {
+    test::write_temp("open-box.obj", "v 0 0 0\nv 0.4 0 0\nv 0 0.4 0\nv 0.4 0.4 0\nv 0 0 0.4\nv 0.4 0 0.4\nv 0 0.4 0.4\nv 0.4 0.4 0.4\n"
+                                      "f 1 3 4\nf 1 4 2\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n");
+    std::string text = replaced(replaced(kValid, "dimension = 2", "dimension = 3"), "shape = \"box\"\nmin = [0.0, 0.0]\nmax = [0.4, 0.4]",
+                                "shape = \"mesh\"\nfile = \"open-box.obj\"");
+    text = replaced(text, "position = [0.2, 0.0]", "position = [0.2, 0.2, 0.0]");
+    const scene::Scene s = scene::load_scene(test::write_temp("open-mesh.toml", text));
+    CHECK_THROWS_WITH(scene::build_setup<3>(s), Catch::Contains("wall 'tank'") && Catch::Contains("not watertight") && Catch::Contains("check-mesh"));
+  }
   SECTION("fluid box outside the tank") {
     const std::string text = replaced(kValid, "kind = \"tank\"\nfill_height = 0.2", "kind = \"box\"\nmin = [0.3, 0.0]\nmax = [0.6, 0.2]");
     const scene::Scene s = scene::load_scene(test::write_temp("outside.toml", text));

@@ -1,0 +1,80 @@
+#include "app/check_mesh.hpp"
+
+#include "core/error.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace slosh::app {
+namespace {
+
+const char* verdict_name(geometry::Verdict v) {
+  return v == geometry::Verdict::usable ? "usable" : v == geometry::Verdict::warnings ? "usable with warnings" : "not usable";
+}
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+int check_mesh_command(const CheckMeshFlags& f) {
+  const geometry::TriangleMesh mesh = geometry::load_mesh(f.file, f.scale, /*join_vertices=*/false);
+  // assimp hands every format over with vertices expanded per face (OBJ included), so a duplicate
+  // in the file cannot be told from the importer's expansion: welds are reported as a note.
+  const geometry::MeshReport r = geometry::check_mesh(mesh, f.options, /*is_indexed_format=*/false);
+  if (f.json) {
+    std::printf("{\n  \"file\": \"%s\",\n  \"scale\": %.9g,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"components\": %zu,\n",
+                json_escape(f.file).c_str(), f.scale, r.vertices, r.triangles, r.components);
+    std::printf("  \"bounds_min\": [%.9g, %.9g, %.9g],\n  \"bounds_max\": [%.9g, %.9g, %.9g],\n", r.bounds.min.x(), r.bounds.min.y(),
+                r.bounds.min.z(), r.bounds.max.x(), r.bounds.max.y(), r.bounds.max.z());
+    std::printf("  \"units_guess\": \"%s\",\n  \"suggested_scale\": %.9g,\n", r.units_guess.c_str(), r.suggested_scale);
+    std::printf("  \"duplicate_vertices\": %zu,\n  \"degenerate_triangles\": %zu,\n  \"boundary_edges\": %zu,\n  \"open_loops\": %zu,\n"
+                "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
+                r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
+                r.inconsistent_edges, r.signed_volume);
+    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"particles_estimate\": %.9g,\n", r.fill_height,
+                r.fluid_volume, r.particles_estimate);
+    std::printf("  \"sharp_concave_edges\": %zu,\n  \"narrow_gaps\": %zu,\n  \"large_triangles\": %zu,\n  \"small_triangles\": %zu,\n",
+                r.sharp_concave_edges, r.narrow_gaps, r.large_triangles, r.small_triangles);
+    std::printf("  \"findings\": [");
+    for (std::size_t k = 0; k < r.findings.size(); ++k)
+      std::printf("%s\n    {\"severity\": %d, \"what\": \"%s\", \"action\": \"%s\"}", k ? "," : "", static_cast<int>(r.findings[k].severity),
+                  json_escape(r.findings[k].what).c_str(), json_escape(r.findings[k].action).c_str());
+    std::printf("\n  ],\n  \"seconds\": %.6f,\n  \"verdict\": \"%s\",\n  \"exit_status\": %d\n}\n", r.seconds, verdict_name(r.verdict),
+                static_cast<int>(r.verdict));
+  } else {
+    std::printf("%s\n", f.file.c_str());
+    std::printf("  %zu vertices, %zu triangles, %zu part(s)%s\n", r.vertices, r.triangles, r.components,
+                f.scale != 1.0 ? fmt::format(" (scaled by {})", f.scale).c_str() : "");
+    std::printf("  bounds (%.4g, %.4g, %.4g) .. (%.4g, %.4g, %.4g); units: %s", r.bounds.min.x(), r.bounds.min.y(), r.bounds.min.z(),
+                r.bounds.max.x(), r.bounds.max.y(), r.bounds.max.z(), r.units_guess.c_str());
+    if (r.suggested_scale != 1.0) std::printf(" (--scale %g would make it metres)", r.suggested_scale);
+    std::printf("\n  boundary edges %zu in %zu loop(s), non-manifold %zu, inconsistent %zu, duplicates %zu, degenerate %zu\n",
+                r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.duplicate_vertices, r.degenerate_triangles);
+    std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
+    if (r.fluid_volume >= 0)
+      std::printf("  fill to %.4g m: %.6g m^3 of fluid%s\n", r.fill_height, r.fluid_volume,
+                  r.particles_estimate >= 0 ? fmt::format(", about {:.0f} particles at l0 = {} m", r.particles_estimate, f.options.l0).c_str() : "");
+    for (const auto& finding : r.findings)
+      std::printf("  %s: %s; %s\n", finding.severity == geometry::Verdict::unusable ? "error" : finding.severity == geometry::Verdict::warnings ? "warning" : "note",
+                  finding.what.c_str(), finding.action.c_str());
+    std::printf("  verdict: %s (checked in %.3f s)\n", verdict_name(r.verdict), r.seconds);
+  }
+  if (!f.repair_out.empty()) {
+    geometry::RepairLog log;
+    const geometry::TriangleMesh fixed = geometry::repair_mesh(mesh, log);
+    geometry::write_stl(fixed, f.repair_out);
+    std::fprintf(stderr, "repaired -> %s: welded %zu vertices, dropped %zu degenerate triangles, flipped %zu for consistency%s\n",
+                 f.repair_out.c_str(), log.welded, log.dropped_degenerate, log.flipped_for_consistency,
+                 log.flipped_outward ? ", flipped outward" : "");
+  }
+  return static_cast<int>(r.verdict);
+}
+
+}  // namespace slosh::app

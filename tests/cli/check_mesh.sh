@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# slosh check-mesh at the command line: the exit status says usable (0), usable with warnings (1)
+# or not usable (2); --json parses; --repair writes a mesh that checks clean; malformed files are
+# a one-line error with status 2.
+set -u
+slosh=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail=0
+python3 - "$work" <<'PY'
+import sys, os
+d = sys.argv[1]
+V = [(0,0,0),(1,0,0),(0,1,0),(1,1,0),(0,0,1),(1,0,1),(0,1,1),(1,1,1)]
+F = [(0,2,3),(0,3,1),(4,5,7),(4,7,6),(0,1,5),(0,5,4),(2,6,7),(2,7,3),(0,4,6),(0,6,2),(1,3,7),(1,7,5)]
+def obj(name, verts, faces):
+    with open(os.path.join(d, name), "w") as f:
+        for v in verts: f.write("v %g %g %g\n" % v)
+        for t in faces: f.write("f %d %d %d\n" % tuple(i + 1 for i in t))
+obj("clean.obj", V, F)
+obj("open.obj", V, F[2:])
+obj("flipped.obj", V, F[:5] + [(0,4,5)] + F[6:])
+obj("mm.obj", [(90*x, 90*y, 120*z) for x, y, z in V], F)
+obj("inside-out.obj", V, [(a, c, b) for a, b, c in F])
+open(os.path.join(d, "empty.stl"), "w").close()
+with open(os.path.join(d, "truncated.stl"), "wb") as f:
+    f.write(b"\0" * 80 + (1000).to_bytes(4, "little") + b"\0" * 60)
+with open(os.path.join(d, "garbage.ply"), "wb") as f:
+    f.write(b"\x01\x02 not a mesh \xff\xfe" * 10)
+with open(os.path.join(d, "lines.obj"), "w") as f:
+    f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n")
+with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a PLY name
+    for v in V: f.write("v %g %g %g\n" % v)
+    for t in F: f.write("f %d %d %d\n" % tuple(i + 1 for i in t))
+PY
+expect() {  # file, status, text
+  local out rc
+  out=$("$slosh" check-mesh "$work/$1" --l0 0.05 2>&1); rc=$?
+  if [ "$rc" -ne "$2" ] || ! grep -q -- "$3" <<<"$out"; then
+    echo "FAIL $1: status $rc (want $2), output:"; echo "$out"; fail=1
+  else echo "ok   $1: status $rc, '$3'"; fi
+}
+expect clean.obj 0 "verdict: usable"
+expect open.obj 2 "not watertight: 4 boundary edges in 1 open loop"
+expect flipped.obj 1 "inconsistent orientation across 3 edges"
+expect mm.obj 1 "scale 0.001"
+expect inside-out.obj 1 "inside-out"
+expect empty.stl 2 "empty"
+expect truncated.stl 2 "cannot be read"
+expect garbage.ply 2 "cannot be read"
+expect lines.obj 2 "no triangles"
+expect wrong-extension.ply 2 "cannot be read"
+json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)
+python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_edges"]==3 and r["exit_status"]==1, r' "$json" \
+  && echo "ok   --json" || { echo "FAIL --json: $json"; fail=1; }
+"$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.stl" > /dev/null 2>&1
+expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
+exit $fail
