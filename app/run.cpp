@@ -106,7 +106,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   long long ppe_iter_sum = 0;
   int ppe_iter_max = 0, ppe_failures = 0;
   double ppe_residual_max = 0.0, dt_min = 1e300, dt_max_seen = 0.0;
-  std::size_t lost = 0, fallbacks_max = 0, rebuilds = 0;
+  std::size_t lost = 0, nonfinite = 0, fallbacks_max = 0, rebuilds = 0, ppe_retries = 0;
   engine::GuardStats guard;
   std::size_t bound_count[4] = {0, 0, 0, 0};
   std::string stop_reason;
@@ -129,8 +129,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     guard.reverted += r.guard.reverted;
     fallbacks_max = std::max(fallbacks_max, r.gradient_fallbacks);
     rebuilds += r.list_rebuilt ? 1 : 0;
-    if (r.lost > 0) {
+    ppe_retries += r.ppe.retried ? 1 : 0;
+    if (r.lost > 0 || r.nonfinite > 0) {
       lost = r.lost;
+      nonfinite = r.nonfinite;
       stop_reason = r.problem;
       break;
     }
@@ -183,10 +185,12 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("us_per_particle_step", json_number(1e6 * wall_time / (steps * double(std::max<std::size_t>(n, 1)))));
   field("threads", std::to_string(thread_count()));
   field("particles_lost", std::to_string(lost));
+  field("nonfinite_particles", std::to_string(nonfinite));
   field("ppe_iterations_mean", json_number(double(ppe_iter_sum) / steps));
   field("ppe_iterations_max", std::to_string(ppe_iter_max));
   field("ppe_residual_max", json_number(ppe_residual_max));
   field("ppe_not_converged_steps", std::to_string(ppe_failures));
+  field("ppe_retried_steps", std::to_string(ppe_retries));
   field("dt_min_s", json_number(sim.steps() ? dt_min : 0.0));
   field("dt_max_s", json_number(dt_max_seen));
   field("dt_bound_steps", fmt::format("{{\"courant\": {}, \"maximum\": {}, \"viscous\": {}, \"end_time\": {}}}", bound_count[0], bound_count[1], bound_count[2], bound_count[3]));

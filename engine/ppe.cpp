@@ -131,19 +131,35 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
     const bool use_cg = o.solver == PpeSolver::cg || (o.solver == PpeSolver::automatic && result.symmetric);
     result.used_cg = use_cg;
-    if (use_cg && o.preconditioner == Preconditioner::incomplete_cholesky) {
-      Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
-      run_solver(s, A_, b_, x_, o, result);
-    } else if (use_cg) {
-      Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> s;
-      run_solver(s, A_, b_, x_, o, result);
-    } else if (o.preconditioner == Preconditioner::incomplete_lu) {
-      Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> s;
-      run_solver(s, A_, b_, x_, o, result);
-    } else {
-      Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<double>> s;
-      run_solver(s, A_, b_, x_, o, result);
+    Preconditioner pre = o.preconditioner;
+    if (pre == Preconditioner::automatic) pre = use_cg ? Preconditioner::jacobi : Preconditioner::incomplete_lu;
+    const Eigen::VectorXd guess = x_;
+    auto solve_with = [&](Preconditioner p) {
+      x_ = guess;
+      if (use_cg && p == Preconditioner::incomplete_cholesky) {
+        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
+        run_solver(s, A_, b_, x_, o, result);
+      } else if (use_cg) {
+        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> s;
+        run_solver(s, A_, b_, x_, o, result);
+      } else if (p == Preconditioner::incomplete_lu) {
+        Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> s;
+        run_solver(s, A_, b_, x_, o, result);
+      } else {
+        Eigen::BiCGSTAB<SpMat, Eigen::DiagonalPreconditioner<double>> s;
+        run_solver(s, A_, b_, x_, o, result);
+      }
+      result.converged = result.converged && x_.allFinite();
+    };
+    solve_with(pre);
+    // A failed solve (BiCGSTAB can break down) is retried once with the most robust pairing.
+    if (!result.converged && !(pre == Preconditioner::incomplete_lu && !use_cg)) {
+      const int first_iterations = result.iterations;
+      solve_with(use_cg ? Preconditioner::incomplete_cholesky : Preconditioner::incomplete_lu);
+      result.iterations += first_iterations;
+      result.retried = true;
     }
+    if (!x_.allFinite()) x_ = guess;  // never hand NaN to the particles; the run reports the failure
   }
   for (std::size_t i = 0; i < n; ++i) {
     const int r = row_of_[i];

@@ -24,6 +24,7 @@ struct PpeResult {
   bool converged = true;
   bool symmetric = true;  // CG was eligible (standard Laplacian, self-sourced wall points)
   bool used_cg = false;
+  bool retried = false;  // the first solve failed and was repeated with an incomplete factorisation
   double assembly_seconds = 0.0;
   double solve_seconds = 0.0;
 };

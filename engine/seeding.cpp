@@ -8,6 +8,13 @@ namespace slosh::engine {
 namespace {
 // Lattice points exactly l0/2 from a wall are kept; this absorbs the round-off of the lattice sum.
 constexpr double kSeedClearanceSlack = 1e-6;  // fraction of l0
+// Near a wall that is not aligned with the lattice, a lattice point closer than l0/2 is kept when
+// at least half of its l0-cell lies in the fluid (sampled on kCellSamples^D points), but never
+// closer than kSeedMinClearance l0 (the guard band). Dropping every such point instead leaves a
+// void of about l0/2 along a sloped wall: in the 45-degree tank at l0 = 0.02 m the column then
+// slumped by 4.5 cm (the tank is only 0.2 m wide at the water line).
+constexpr int kCellSamples = 4;
+constexpr double kSeedMinClearance = 0.25;  // fraction of l0
 }  // namespace
 
 template <int D>
@@ -53,7 +60,28 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     bool too_close = false;
     for (std::size_t w = 0; w < walls.size() && !too_close; ++w)
       too_close = walls.index(w).query_within(to3<D>(p), keep_out, near) > 0;
-    if (!too_close) points.push_back(p);
+    if (too_close) {
+      bool in_guard_band = false;
+      for (std::size_t w = 0; w < walls.size() && !in_guard_band; ++w)
+        in_guard_band = walls.index(w).query_within(to3<D>(p), kSeedMinClearance * l0, near) > 0;
+      if (in_guard_band) continue;
+      // Fraction of the point's cell inside the tank (and below the fill height).
+      int inside = 0, total_samples = 0;
+      const int kz = D == 3 ? kCellSamples : 1;
+      for (int a = 0; a < kCellSamples; ++a)
+        for (int b = 0; b < kCellSamples; ++b)
+          for (int c = 0; c < kz; ++c) {
+            Vec<D> q = p;
+            q[0] += ((a + 0.5) / kCellSamples - 0.5) * l0;
+            q[1] += ((b + 0.5) / kCellSamples - 0.5) * l0;
+            if constexpr (D == 3) q[2] += ((c + 0.5) / kCellSamples - 0.5) * l0;
+            ++total_samples;
+            if (region.kind == FluidRegion::Kind::tank && up.dot(q) > region.fill_height) continue;
+            if (walls.is_inside_tank(q)) ++inside;
+          }
+      if (2 * inside < total_samples) continue;
+    }
+    points.push_back(p);
   }
   if (points.empty())
     throw InputError("fluid.region holds no particle: it lies outside the tank, below the floor, or is thinner than l0");

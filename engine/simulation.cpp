@@ -188,7 +188,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   {
     ScopedTimer t(times_.checks);
-    report.lost = check_state(report.problem);
+    check_state(report);
   }
   time_ += dt;
   ++steps_;
@@ -196,26 +196,29 @@ StepReport Simulation<D>::step(double dt_limit) {
 }
 
 template <int D>
-std::size_t Simulation<D>::check_state(std::string& problem) const {
+void Simulation<D>::check_state(StepReport& report) const {
   const auto& pos = particles_.position;
   const auto& vel = particles_.velocity;
-  const std::size_t bad = parallel_reduce(pos.size(), std::size_t{0}, [&](std::size_t i) -> std::size_t {
-    const bool finite = pos[i].allFinite() && vel[i].allFinite() && std::isfinite(particles_.pressure[i]);
-    const bool inside = (pos[i].array() >= domain_lo_.array()).all() && (pos[i].array() <= domain_hi_.array()).all();
-    return (finite && inside) ? 0 : 1;
-  }, [](std::size_t a, std::size_t b) { return a + b; });
-  if (bad > 0) {
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      const bool finite = pos[i].allFinite() && vel[i].allFinite() && std::isfinite(particles_.pressure[i]);
-      const bool inside = (pos[i].array() >= domain_lo_.array()).all() && (pos[i].array() <= domain_hi_.array()).all();
-      if (finite && inside) continue;
-      problem = fmt::format("particle {} at ({}) with velocity ({}) m/s and pressure {} Pa {} in step {} (t = {:.6f} s)", i,
-                            fmt::join(pos[i].data(), pos[i].data() + D, ", "), fmt::join(vel[i].data(), vel[i].data() + D, ", "),
-                            particles_.pressure[i], finite ? "left the domain" : "became non-finite", steps_ + 1, time_);
-      break;
-    }
+  auto finite = [&](std::size_t i) { return pos[i].allFinite() && vel[i].allFinite() && std::isfinite(particles_.pressure[i]); };
+  auto inside = [&](std::size_t i) {
+    return (pos[i].array() >= domain_lo_.array()).all() && (pos[i].array() <= domain_hi_.array()).all();
+  };
+  using Counts = std::pair<std::size_t, std::size_t>;  // (left the domain, non-finite)
+  const Counts bad = parallel_reduce(pos.size(), Counts{0, 0}, [&](std::size_t i) -> Counts {
+    if (!finite(i)) return {0, 1};
+    return {inside(i) ? 0 : 1, 0};
+  }, [](Counts a, Counts b) { return Counts{a.first + b.first, a.second + b.second}; });
+  report.lost = bad.first;
+  report.nonfinite = bad.second;
+  if (bad.first + bad.second == 0) return;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    if (finite(i) && inside(i)) continue;
+    report.problem = fmt::format("particle {} at ({}) with velocity ({}) m/s and pressure {} Pa {} in step {} (t = {:.6f} s){}", i,
+                                 fmt::join(pos[i].data(), pos[i].data() + D, ", "), fmt::join(vel[i].data(), vel[i].data() + D, ", "),
+                                 particles_.pressure[i], finite(i) ? "left the domain" : "became non-finite", steps_ + 1, time_,
+                                 report.ppe.converged ? "" : "; the pressure solve did not converge in this step");
+    break;
   }
-  return bad;
 }
 
 template class Simulation<2>;

@@ -38,7 +38,8 @@ struct StepReport {
   std::size_t gradient_fallbacks = 0;
   std::size_t collisions = 0;
   GuardStats guard;
-  std::size_t lost = 0;       // particles that left the domain or became non-finite this step
+  std::size_t lost = 0;       // particles that left the domain this step
+  std::size_t nonfinite = 0;  // particles whose state became NaN or infinite this step
   std::string problem;        // first bad particle, when lost > 0
   bool list_rebuilt = false;  // the Verlet bound forced a second neighbour build in the step
 };
@@ -64,7 +65,7 @@ class Simulation {
  private:
   void query_walls(const std::vector<Vec<D>>& positions);
   void build_neighbours();
-  std::size_t check_state(std::string& problem) const;
+  void check_state(StepReport& report) const;
 
   Model<D> model_;
   WallSet<D> walls_;

@@ -338,8 +338,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.viscous_laplacian = m.choice("viscous_laplacian", "standard", {"standard", "refined"}) == "refined" ? engine::Laplacian::refined : engine::Laplacian::standard;
     const std::string solver = m.choice("ppe_solver", "auto", {"auto", "cg", "bicgstab"});
     o.solver = solver == "cg" ? engine::PpeSolver::cg : solver == "bicgstab" ? engine::PpeSolver::bicgstab : engine::PpeSolver::automatic;
-    const std::string pre = m.choice("ppe_preconditioner", "jacobi", {"jacobi", "ic", "ilu"});
-    o.preconditioner = pre == "ic" ? engine::Preconditioner::incomplete_cholesky : pre == "ilu" ? engine::Preconditioner::incomplete_lu : engine::Preconditioner::jacobi;
+    const std::string pre = m.choice("ppe_preconditioner", "auto", {"auto", "jacobi", "ic", "ilu"});
+    o.preconditioner = pre == "ic" ? engine::Preconditioner::incomplete_cholesky : pre == "ilu" ? engine::Preconditioner::incomplete_lu
+                     : pre == "jacobi" ? engine::Preconditioner::jacobi : engine::Preconditioner::automatic;
     o.ppe_tolerance = m.number("ppe_tolerance", o.ppe_tolerance);
     o.ppe_max_iterations = m.integer("ppe_max_iterations", o.ppe_max_iterations);
     o.clamp_negative_pressure = m.boolean("clamp_negative_pressure", o.clamp_negative_pressure);

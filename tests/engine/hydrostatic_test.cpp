@@ -52,8 +52,8 @@ RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
   int samples = 0;
   while (sim.time() < sc.end_time && (steps_limit < 0 || static_cast<int>(sim.steps()) < steps_limit)) {
     const engine::StepReport rep = sim.step(1e300);
-    r.lost += rep.lost;
-    if (rep.lost) break;
+    r.lost += rep.lost + rep.nonfinite;
+    if (rep.lost + rep.nonfinite) break;
     for (const auto& v : sim.particles().velocity) r.max_speed = std::max(r.max_speed, v.norm());
     if (sim.time() >= sc.end_time - 0.5) {
       sum += engine::sample_pressure<2>(sim.particles(), engine::Vec<2>(0.15, 0.0), sim.model().re);

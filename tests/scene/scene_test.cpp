@@ -134,3 +134,33 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
     CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("holds no particle"));
   }
 }
+
+TEST_CASE("seeding fills a sloped tank to its volume: the 30-degree tank's particles cover its water area", "[scene]") {
+  // Water 0.4 m deep in the triangle (floor 1.6 m, apex 0.46188 m): a trapezoid of area
+  // (1.6 + w) / 2 * 0.4 with w = 1.6 (1 - 0.4 / 0.46188) at the water line. Each particle stands for
+  // l0^2. Along the slopes a lattice point is kept when most of its cell is inside, which balances
+  // on average; what stays missing is at most the guard band (no point within l0/4 of a wall):
+  // 0.25 l0 times the wet slope length, 2 x 0.4 / sin 30 = 1.6 m, i.e. 1.1 % of the area. (Dropping
+  // every point within l0/2, the earlier rule, left 2.2 % unseeded: measured 0.3548 m^2.)
+  const double kSeedVolumeTolerance = 0.25 * 0.01 * 1.6 / (0.5 * (1.6 + 1.6 * (1.0 - 0.4 / 0.46188)) * 0.4);
+  std::string text = R"(format = 1
+dimension = 2
+[simulation]
+l0 = 0.01
+end_time = 0.1
+[fluid]
+[fluid.region]
+kind = "tank"
+fill_height = 0.4
+[[walls]]
+shape = "polygon"
+vertices = [[0.0, 0.0], [1.6, 0.0], [0.8, 0.46188]]
+)";
+  const scene::Scene s = scene::load_scene(test::write_temp("slope.toml", text));
+  const scene::Setup<2> setup = scene::build_setup<2>(s);
+  const double w = 1.6 * (1.0 - 0.4 / 0.46188);
+  const double area = 0.5 * (1.6 + w) * 0.4;
+  const double seeded = static_cast<double>(setup.particles.size()) * 0.01 * 0.01;
+  INFO("seeded " << seeded << " m^2 of " << area << " m^2");
+  CHECK(std::abs(seeded - area) / area < kSeedVolumeTolerance);
+}
