@@ -22,7 +22,7 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   // Keep only triangles; points and lines are dropped so that a file without faces is reported.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_SortByPType | (join_vertices ? aiProcess_JoinIdenticalVertices : 0));
+      path, aiProcess_Triangulate | aiProcess_SortByPType | (join_vertices ? static_cast<unsigned>(aiProcess_JoinIdenticalVertices) : 0u));
   if (scene == nullptr && std::string(importer.GetErrorString()).find("No meshes remaining") != std::string::npos)
     throw InputError(fmt::format("{}: contains no triangles (only points or lines?); a wall must be a surface mesh", path));
   if (scene == nullptr)
