@@ -296,16 +296,7 @@ class GStoP final : public WallModel<D> {
              const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
     const int per_contact = points_per_contact(model);
-    out.offsets.resize(n + 1);
-    out.count.resize(n);
-    out.offsets[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) out.offsets[i + 1] = out.offsets[i] + contacts.count[i] * per_contact;
-    const std::size_t capacity = static_cast<std::size_t>(out.offsets[n]);
-    for (auto* v : {&out.offset, &out.mirror, &out.velocity}) v->resize(capacity);
-    out.weight.resize(capacity);
-    out.source.resize(capacity);
-    out.pressure_offset.resize(capacity);
-    out.contact.resize(capacity);
+    out.layout(n, [&](std::size_t i) { return contacts.count[i] * per_contact; });
     const bool paper = model.options.stamp == "paper";
     const int layers = paper ? 1 : layer_count(model);
     const int half = paper ? 1 : lateral_reach(model);
@@ -402,17 +393,7 @@ class Erp final : public WallModel<D> {
   void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
              const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
-    out.offsets.resize(n + 1);
-    out.count.resize(n);
-    out.offsets[0] = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      out.offsets[i + 1] = out.offsets[i] + contacts.count[i] * (list.end(i) - list.begin(i) + 1);
-    const std::size_t capacity = static_cast<std::size_t>(out.offsets[n]);
-    for (auto* v : {&out.offset, &out.mirror, &out.velocity}) v->resize(capacity);
-    out.weight.resize(capacity);
-    out.source.resize(capacity);
-    out.pressure_offset.resize(capacity);
-    out.contact.resize(capacity);
+    out.layout(n, [&](std::size_t i) { return contacts.count[i] * (list.end(i) - list.begin(i) + 1); });
     const double re = model.re, rho = model.fluid.density;
     parallel_for(n, [&](std::size_t i) {
       int k = out.offsets[i];

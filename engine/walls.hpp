@@ -119,6 +119,21 @@ struct VirtualPoints {
   std::vector<std::int8_t> contact;    // which of i's contacts made the point
   int begin(std::size_t i) const { return offsets[i]; }
   int end(std::size_t i) const { return offsets[i] + count[i]; }
+  // Reserves bound(i) slots for particle i (a wall model's upper bound) and sizes every field;
+  // the model then fills [offsets[i], offsets[i] + count[i]).
+  template <class Bound>
+  void layout(std::size_t n, Bound&& bound) {
+    offsets.resize(n + 1);
+    count.resize(n);
+    offsets[0] = 0;
+    for (std::size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + bound(i);
+    const std::size_t capacity = static_cast<std::size_t>(offsets[n]);
+    for (auto* v : {&offset, &mirror, &velocity}) v->resize(capacity);
+    weight.resize(capacity);
+    source.resize(capacity);
+    pressure_offset.resize(capacity);
+    contact.resize(capacity);
+  }
 };
 
 // The interface of a wall model. One virtual call per stage per step; the particle loop lives
