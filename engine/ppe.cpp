@@ -50,14 +50,18 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   // Unknowns: every particle not on the free surface that has a fluid neighbour within re (a row
   // without one would be empty: such a particle is held at P = 0 like the surface).
   row_of_.resize(n);
-  particle_of_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     bool has_neighbour = false;
     if (!is_surface[i])
       for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>&, double, double) { has_neighbour = true; });
-    row_of_[i] = has_neighbour ? static_cast<int>(particle_of_.size()) : -1;
-    if (has_neighbour) particle_of_.push_back(static_cast<int>(i));
-  }
+    row_of_[i] = has_neighbour ? 1 : -1;
+  });
+  particle_of_.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (row_of_[i] > 0) {
+      row_of_[i] = static_cast<int>(particle_of_.size());
+      particle_of_.push_back(static_cast<int>(i));
+    }
   const std::size_t m = particle_of_.size();
   result.unknowns = m;
   // Only the points in use count: slots past count[i] hold stale values.
@@ -99,7 +103,8 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   // Pass 1: row lengths. Pass 2: fill the compressed rows in place.
   A_.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
   b_.resize(static_cast<Eigen::Index>(m));
-  std::vector<int> lengths(m + 1, 0);
+  std::vector<int>& lengths = lengths_;
+  lengths.assign(m + 1, 0);
   parallel_for(m, [&](std::size_t row) {
     thread_local std::vector<Entry> entries;
     double rhs;

@@ -47,6 +47,7 @@ class PressureSolver {
   Eigen::VectorXd b_, x_;
   std::vector<int> row_of_;  // particle -> row, -1 on the free surface
   std::vector<int> particle_of_;
+  std::vector<int> lengths_;  // row offsets of the compressed matrix, kept between steps
 };
 
 }  // namespace slosh::engine

@@ -224,9 +224,11 @@ std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, cons
   const bool any = parallel_reduce(n, false, [&](std::size_t i) { return contacts.count[i] > 0; },
                                    [](bool a, bool b) { return a || b; });
   if (!any) return 0;
-  scratch.resize(list.index.size());
-  std::vector<int>& kept = list.offsets;  // reuse: kept counts first, offsets after the prefix sum
-  std::vector<int> old_offsets = list.offsets;
+  // scratch holds the filtered indices, then the old offsets after them (no allocation once grown).
+  scratch.resize(list.index.size() + n + 1);
+  std::vector<int>& kept = list.offsets;  // kept counts first, offsets after the prefix sum
+  int* old_offsets = scratch.data() + list.index.size();
+  std::copy(list.offsets.begin(), list.offsets.end(), old_offsets);
   parallel_for(n, [&](std::size_t i) {
     int w = old_offsets[i];
     for (int s = old_offsets[i]; s < old_offsets[i + 1]; ++s) {
@@ -240,7 +242,7 @@ std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, cons
   for (std::size_t i = 0; i < n; ++i) kept[i + 1] += kept[i];
   const std::size_t removed = list.index.size() - static_cast<std::size_t>(kept[n]);
   if (removed == 0) {
-    list.offsets = old_offsets;
+    std::copy(old_offsets, old_offsets + n + 1, list.offsets.begin());
     return 0;
   }
   parallel_for(n, [&](std::size_t i) {
