@@ -1,11 +1,13 @@
 # The MPS engine: model, state, neighbour search, operators, wall models, PPE, time step.
 add_library(slosh_engine
   options.cpp
+  motion.cpp
   model.cpp
   neighbours.cpp
   walls.cpp
   seeding.cpp
   probes.cpp
+  tank_probes.cpp
   ppe.cpp
   simulation.cpp
 )

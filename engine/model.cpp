@@ -26,6 +26,40 @@ void lattice_constants(double l0, double re, double& n0, double& count0, double&
 }
 
 template <int D>
+void close_packed_constants(double l0, double re, double& n0, double& count0, double& lambda) {
+  // Primitive vectors with one particle per cell of volume l0^d: hexagonal in 2D (spacing
+  // l0 sqrt(2/sqrt(3))), face-centred cubic in 3D (nearest distance 2^(1/6) l0).
+  Eigen::Matrix3d basis = Eigen::Matrix3d::Zero();
+  if constexpr (D == 2) {
+    const double a = l0 * std::sqrt(2.0 / std::sqrt(3.0));
+    basis.col(0) = Eigen::Vector3d(a, 0, 0);
+    basis.col(1) = Eigen::Vector3d(0.5 * a, 0.5 * std::sqrt(3.0) * a, 0);
+  } else {
+    const double b = l0 / std::cbrt(2.0);
+    basis.col(0) = Eigen::Vector3d(0, b, b);
+    basis.col(1) = Eigen::Vector3d(b, 0, b);
+    basis.col(2) = Eigen::Vector3d(b, b, 0);
+  }
+  const int reach = static_cast<int>(std::ceil(2.0 * re / l0)) + 2;
+  const int kz = (D == 3) ? reach : 0;
+  double sum_w = 0, sum_r2w = 0, count = 0;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = -reach; j <= reach; ++j)
+      for (int k = -kz; k <= kz; ++k) {
+        if (i == 0 && j == 0 && k == 0) continue;
+        const double r = (basis * Eigen::Vector3d(i, j, k)).norm();
+        const double w = kernel_weight(r, re);
+        if (w <= 0.0) continue;
+        sum_w += w;
+        sum_r2w += r * r * w;
+        count += 1;
+      }
+  n0 = sum_w;
+  count0 = count;
+  lambda = sum_r2w / sum_w;
+}
+
+template <int D>
 double flat_surface_asymmetry(double l0, double re) {
   const int reach = static_cast<int>(std::ceil(re / l0)) + 1;
   const int kz = (D == 3) ? reach : 0;
@@ -49,7 +83,10 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   m.l0 = options.l0;
   m.re = options.re_ratio * options.l0;
   m.list_radius = m.re + options.neighbour_skin * options.l0;
-  lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
+  if (options.reference_packing == Packing::close_packed)
+    close_packed_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
+  else
+    lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
   m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
   m.surface_asymmetry0 = flat_surface_asymmetry<D>(m.l0, m.re);
   m.fluid_height = fluid_height;
@@ -63,6 +100,8 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
 
 template void lattice_constants<2>(double, double, double&, double&, double&);
 template void lattice_constants<3>(double, double, double&, double&, double&);
+template void close_packed_constants<2>(double, double, double&, double&, double&);
+template void close_packed_constants<3>(double, double, double&, double&, double&);
 template double flat_surface_asymmetry<2>(double, double);
 template double flat_surface_asymmetry<3>(double, double);
 template Model<2> compile_model<2>(const ModelOptions&, const FluidOptions&, const Vec<2>&, double);

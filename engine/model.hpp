@@ -27,6 +27,10 @@ struct Model {
 template <int D>
 void lattice_constants(double l0, double re, double& n0, double& count0, double& lambda);
 
+// The same constants for the close packing (hexagonal in 2D, fcc in 3D) of volume l0^d per particle.
+template <int D>
+void close_packed_constants(double l0, double re, double& n0, double& count0, double& lambda);
+
 // |sum r_j w_j| over the lattice half-space below a particle on a flat free surface (m).
 template <int D>
 double flat_surface_asymmetry(double l0, double re);

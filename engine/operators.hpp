@@ -286,7 +286,7 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
     for (int c = 0; c < contacts.count[i]; ++c) {
       const WallContact<D>& ct = contacts.contact[i][c];
       if (2.0 * ct.distance >= dc) continue;  // the mirror image of i is the partner
-      const double approach = (u[i] - wallset.velocity(ct.wall)).dot(ct.normal);
+      const double approach = (u[i] - wallset.velocity(static_cast<std::size_t>(ct.wall), pos[i] + ct.distance * ct.normal)).dot(ct.normal);
       if (approach > 0.0) d -= f * approach * ct.normal;
     }
     du[i] = d;

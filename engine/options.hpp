@@ -12,6 +12,7 @@ enum class Divergence { lattice, gradient };    // eq. 24-25 or eq. 13
 enum class Laplacian { standard, refined };     // eq. 8 without or with the L_i correction
 enum class PpeSolver { automatic, cg, bicgstab };
 enum class Preconditioner { automatic, jacobi, incomplete_cholesky, incomplete_lu };
+enum class Packing { lattice, close_packed };
 enum class InitialPressure { hydrostatic, zero };
 
 struct FluidOptions {
@@ -25,6 +26,19 @@ struct ModelOptions {
   double re_ratio = 2.1;      // re / l0 (paper: 2.1)
   double neighbour_skin = 0.5;  // extra neighbour-list radius, in l0; the list is exact while no particle moves skin/2
   double courant = 0.2;       // C in eq. 18
+  // The packing whose number density n0, neighbour count N0 and lambda are the reference (eq. 5, 9,
+  // 20). "lattice": the simple-cubic seeding lattice (the paper). "close_packed": the hexagonal (2D)
+  // or face-centred cubic (3D) packing with the same volume l0^d per particle. A square lattice of
+  // MPS particles is unstable: it rearranges towards the close packing within about two seconds, and
+  // held at the square lattice's n0 that packing occupies 1.0 % less area (2D, re = 2.1 l0), so a
+  // resting column loses 1 % of its height and its pressure gradient steepens by 3 % (measured, 2D
+  // tank, l0 = 0.005 m). With the close-packed reference the settled column keeps its volume
+  // (docs/decisions.md, "Reference packing").
+  Packing reference_packing = Packing::close_packed;
+  // The lattice the fluid is seeded on. "lattice" (simple cubic) fills a box tank exactly; the
+  // close packing starts at the reference density but leaves gaps of up to one spacing along walls
+  // that its rows do not fit (1.5 % of the particles missing in the 2D tank at l0 = 0.01 m).
+  Packing seed_packing = Packing::lattice;
   double dt_max = 0.0;        // s, upper bound of dt; 0 = C l0 / sqrt(2 g H) with H the initial fluid height
   double viscous_dt_ratio = 0.125;  // dt <= ratio l0^2 / nu (explicit diffusion limit)
 

@@ -9,11 +9,18 @@
 
 namespace slosh::engine {
 
+// One probe of the scene (README.md, "Probes"). Positions are in the frame of `frame`: the world
+// (empty) or a wall's body frame (its pose at rest), in which case the probe rides with that wall.
 struct ProbeDefinition {
   std::string name;
-  std::string kind = "pressure";
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m (z ignored in 2D)
-  double radius = 0.0;  // m, sensing radius; 0 = re
+  std::string kind = "pressure";  // "pressure", "wave_gauge", "force"
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, pressure: the sensor (z ignored in 2D)
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();     // m, wave gauge: the line's lower end
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();       // m, wave gauge: the line's upper end
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();    // m, force: moments about this point
+  std::string frame;  // "" (world) or a wall name
+  std::string wall;   // force: the wall whose load is reported
+  double radius = 0.0;  // m, pressure: sensing radius; 0 = re
 };
 
 // NaN when no fluid particle lies within the radius.

@@ -19,7 +19,7 @@ constexpr double kSeedMinClearance = 0.25;  // fraction of l0
 
 template <int D>
 std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& region, double l0, const Vec<D>& up,
-                               double& free_surface_level) {
+                               Packing packing, double& free_surface_level) {
   Vec<D> lo, hi;
   if (region.kind == FluidRegion::Kind::box) {
     lo = from3<D>(region.min);
@@ -32,9 +32,29 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     lo = from3<D>(b.min);
     hi = from3<D>(b.max);
   }
+  // The conventional cell of the packing and its points (fractions of the cell): one point in an
+  // l0 cube for the simple-cubic lattice; two in an a x a sqrt(3) rectangle (hexagonal, a =
+  // l0 sqrt(2/sqrt(3))) or four in a cube of edge 4^(1/3) l0 (face-centred cubic), so that each
+  // particle has the volume l0^d in every packing. The vertical axis is the last one.
+  Vec<D> cell_size = Vec<D>::Constant(l0);
+  std::vector<Vec<D>> basis;
+  if (packing == Packing::close_packed) {
+    if constexpr (D == 2) {
+      const double a = l0 * std::sqrt(2.0 / std::sqrt(3.0));
+      cell_size = Vec<D>(a, a * std::sqrt(3.0));
+      basis = {Vec<D>(0, 0), Vec<D>(0.5, 0.5)};
+    } else {
+      cell_size = Vec<D>::Constant(std::cbrt(4.0) * l0);
+      basis = {Vec<D>(0, 0, 0), Vec<D>(0.5, 0.5, 0), Vec<D>(0.5, 0, 0.5), Vec<D>(0, 0.5, 0.5)};
+    }
+    // The first points sit l0/2 from the region's lower faces, as in the simple-cubic lattice.
+    for (Vec<D>& f : basis) f += (0.5 * l0 / cell_size.array()).matrix();
+  } else {
+    basis = {Vec<D>::Constant(0.5)};
+  }
   Eigen::Matrix<long, D, 1> cells;
-  for (int a = 0; a < D; ++a) cells[a] = static_cast<long>(std::floor((hi[a] - lo[a]) / l0 + 1e-9));
-  long total = 1;
+  for (int a = 0; a < D; ++a) cells[a] = static_cast<long>(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9));
+  long total = static_cast<long>(basis.size());
   for (int a = 0; a < D; ++a) total *= std::max(cells[a], 0L);
   if (total > 200'000'000L)
     throw InputError(fmt::format("fluid region needs {} lattice points at l0 = {} m; increase simulation.l0", total, l0));
@@ -43,12 +63,15 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   std::vector<Vec<D>> points;
   geometry::WallCandidate near[1];
   for (long flat = 0; flat < total; ++flat) {
-    long rest = flat;
+    long rest = flat / static_cast<long>(basis.size());
+    const Vec<D>& fraction = basis[static_cast<std::size_t>(flat % static_cast<long>(basis.size()))];
     Vec<D> p;
     for (int a = 0; a < D; ++a) {
-      p[a] = lo[a] + (static_cast<double>(rest % cells[a]) + 0.5) * l0;
+      p[a] = lo[a] + (static_cast<double>(rest % cells[a]) + fraction[a]) * cell_size[a];
       rest /= cells[a];
     }
+    // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
+    if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
     if (region.kind == FluidRegion::Kind::tank && up.dot(p) > region.fill_height) continue;
     const bool inside = walls.is_inside_tank(p);
     if (!inside) {
@@ -59,11 +82,11 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     }
     bool too_close = false;
     for (std::size_t w = 0; w < walls.size() && !too_close; ++w)
-      too_close = walls.index(w).query_within(to3<D>(p), keep_out, near) > 0;
+      too_close = walls.query_within(w, to3<D>(p), keep_out, near) > 0;
     if (too_close) {
       bool in_guard_band = false;
       for (std::size_t w = 0; w < walls.size() && !in_guard_band; ++w)
-        in_guard_band = walls.index(w).query_within(to3<D>(p), kSeedMinClearance * l0, near) > 0;
+        in_guard_band = walls.query_within(w, to3<D>(p), kSeedMinClearance * l0, near) > 0;
       if (in_guard_band) continue;
       // Fraction of the point's cell inside the tank (and below the fill height).
       int inside = 0, total_samples = 0;
@@ -98,7 +121,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   return points;
 }
 
-template std::vector<Vec<2>> seed_fluid<2>(const WallSet<2>&, const FluidRegion&, double, const Vec<2>&, double&);
-template std::vector<Vec<3>> seed_fluid<3>(const WallSet<3>&, const FluidRegion&, double, const Vec<3>&, double&);
+template std::vector<Vec<2>> seed_fluid<2>(const WallSet<2>&, const FluidRegion&, double, const Vec<2>&, Packing, double&);
+template std::vector<Vec<3>> seed_fluid<3>(const WallSet<3>&, const FluidRegion&, double, const Vec<3>&, Packing, double&);
 
 }  // namespace slosh::engine

@@ -1,5 +1,6 @@
 #pragma once
-// Initial fluid particles on a simple-cubic lattice of spacing l0.
+// Initial fluid particles on a lattice of volume l0^d per particle: simple cubic (spacing l0) or
+// the close packing (hexagonal in 2D, face-centred cubic in 3D; ModelOptions::packing).
 #include "engine/walls.hpp"
 
 #include <vector>
@@ -20,6 +21,6 @@ struct FluidRegion {
 // free_surface_level receives the nominal height (up . x) of the free surface.
 template <int D>
 std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& region, double l0, const Vec<D>& up,
-                               double& free_surface_level);
+                               Packing packing, double& free_surface_level);
 
 }  // namespace slosh::engine

@@ -15,10 +15,11 @@ constexpr double kDomainMarginRe = 4.0;
 }  // namespace
 
 template <int D>
-Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles)
+Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles, const geometry::Aabb* swept)
     : model_(std::move(model)), walls_(std::move(walls)), particles_(std::move(particles)),
       wall_model_(make_wall_model<D>(model_.options.wall_model)) {
-  const geometry::Aabb box = walls_.bounds();
+  geometry::Aabb box = walls_.bounds();
+  if (swept) { box.extend(swept->min); box.extend(swept->max); }
   const double margin = kDomainMarginRe * model_.re;
   Vec<D> lo = from3<D>(box.min), hi = from3<D>(box.max);
   for (const Vec<D>& p : particles_.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
@@ -113,7 +114,9 @@ StepReport Simulation<D>::step(double dt_limit) {
     });
   }
 
-  // 5. Walls at r*: guard the explicit move, then contacts and virtual points.
+  // 5. Walls at r*: moving walls go to their pose at t + dt; guard the explicit move, then
+  // contacts and virtual points.
+  if (walls_.any_moving()) walls_.set_time(time_ + dt);
   {
     ScopedTimer t(times_.guard);
     const GuardStats gs = stop_crossings(walls_, model_, contacts_, old_position_, pos, vel);

@@ -47,7 +47,8 @@ struct StepReport {
 template <int D>
 class Simulation {
  public:
-  Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles);
+  // swept: the box that moving walls sweep over the run (the domain covers it); null for walls at rest.
+  Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles, const geometry::Aabb* swept = nullptr);
 
   // Advances by one step of at most dt_limit (s). The runner does not shorten the last step to
   // land on the end time: the number-density source scales as 1/dt^2, so a short step spikes P.
@@ -61,6 +62,7 @@ class Simulation {
   ParticleSet<D>& particles() { return particles_; }
   const PhaseTimes& phase_times() const { return times_; }
   const WallQueryStats& wall_query_totals() const { return query_totals_; }
+  const WallContacts<D>& contacts() const { return contacts_; }
 
  private:
   void query_walls(const std::vector<Vec<D>>& positions);

@@ -37,7 +37,67 @@ struct TaggedCandidate {
 
 template <int D>
 void WallSet<D>::add(std::string name, std::unique_ptr<geometry::WallIndex> index, bool is_closed) {
-  walls_.push_back(Wall{std::move(name), std::move(index), is_closed});
+  walls_.push_back(Wall{std::move(name), std::move(index), is_closed, nullptr, {}, {}});
+}
+
+template <int D>
+void WallSet<D>::set_motion(std::size_t w, std::unique_ptr<Motion> motion) {
+  walls_[w].motion = std::move(motion);
+  moving_ = moving_ || walls_[w].motion != nullptr;
+  if (walls_[w].motion) walls_[w].state = walls_[w].previous = walls_[w].motion->state(0.0);
+}
+
+template <int D>
+void WallSet<D>::set_time(double t) {
+  for (Wall& w : walls_) {
+    if (!w.motion) continue;
+    w.previous = w.state;
+    w.state = w.motion->state(t);
+    // The displacement of a body point is affine in the point, so its largest norm over the
+    // wall's bounding box is reached at a corner.
+    const geometry::Aabb b = w.index->bounds();
+    double largest = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+      largest = std::max(largest, (w.state.to_world(x) - w.previous.to_world(x)).norm());
+    }
+    travel_ += largest;
+  }
+}
+
+template <int D>
+int WallSet<D>::query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out) const {
+  const Wall& wall = walls_[w];
+  if (!wall.motion) return wall.index->query_within(p, radius, out);
+  const int found = wall.index->query_within(wall.state.to_body(p), radius, out);
+  for (int k = 0; k < found; ++k) {
+    out[k].point = wall.state.to_world(out[k].point);
+    out[k].face_normal = wall.state.R * out[k].face_normal;
+    if constexpr (D == 2) out[k].point.z() = 0.0, out[k].face_normal.z() = 0.0;
+  }
+  return found;
+}
+
+template <int D>
+bool WallSet<D>::first_crossing(std::size_t w, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double& t, Eigen::Vector3d& normal) const {
+  const Wall& wall = walls_[w];
+  if (!wall.motion) return wall.index->first_crossing(from, to, t, normal);
+  if (!wall.index->first_crossing(wall.previous.to_body(from), wall.state.to_body(to), t, normal)) return false;
+  normal = wall.state.R * normal;
+  if constexpr (D == 2) normal.z() = 0.0;
+  return true;
+}
+
+template <int D>
+Vec<D> WallSet<D>::velocity(std::size_t w, const Vec<D>& x) const {
+  const Wall& wall = walls_[w];
+  return wall.motion ? from3<D>(wall.state.velocity(to3<D>(x))) : Vec<D>::Zero();
+}
+
+template <int D>
+Vec<D> WallSet<D>::acceleration(std::size_t w, const Vec<D>& x) const {
+  const Wall& wall = walls_[w];
+  return wall.motion ? from3<D>(wall.state.acceleration(to3<D>(x))) : Vec<D>::Zero();
 }
 
 template <int D>
@@ -45,8 +105,10 @@ geometry::Aabb WallSet<D>::bounds() const {
   geometry::Aabb box;
   for (const Wall& w : walls_) {
     const geometry::Aabb b = w.index->bounds();
-    box.extend(b.min);
-    box.extend(b.max);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+      box.extend(w.motion ? w.state.to_world(x) : x);
+    }
   }
   return box;
 }
@@ -57,7 +119,8 @@ bool WallSet<D>::is_inside_tank(const Vec<D>& p) const {
   for (const Wall& w : walls_) {
     if (!w.is_closed) continue;
     any_closed = true;
-    if (w.index->contains(to3<D>(p))) return true;
+    const Eigen::Vector3d q = w.motion ? w.state.to_body(to3<D>(p)) : to3<D>(p);
+    if (w.index->contains(q)) return true;
   }
   return !any_closed;
 }
@@ -68,6 +131,7 @@ void WallContacts<D>::resize(std::size_t n) {
   count.resize(n, 0);
   clearance.resize(n, 0.0);
   anchor.resize(n, Vec<D>::Zero());
+  travel_at_anchor.resize(n, 0.0);
 }
 
 template <int D>
@@ -82,9 +146,10 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
   const double re = model.re;
   const double query_radius = model.list_radius;  // larger than re, so a bound lasts several steps
   const double tol = kPlaneToleranceRatio * model.l0;
+  const double travel = walls.travel();
   const std::size_t queried = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
     const Vec<D>& p = positions[i];
-    const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm();
+    const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
     if (bound > re) {
       contacts.count[i] = 0;
       return 0;
@@ -95,7 +160,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     int total = 0;
     double nearest = query_radius;
     for (std::size_t w = 0; w < walls.size(); ++w) {
-      const int found = walls.index(w).query_within(to3<D>(p), query_radius, buffer);
+      const int found = walls.query_within(w, to3<D>(p), query_radius, buffer);
       for (int k = 0; k < found && total < kMaxContacts * kCandidatesPerWall; ++k)
         all[total++] = {buffer[k], static_cast<int>(w)};
     }
@@ -103,6 +168,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     if (total > 0) nearest = all[0].c.distance;
     contacts.clearance[i] = nearest;
     contacts.anchor[i] = p;
+    contacts.travel_at_anchor[i] = travel;
     // One contact per distinct wall plane.
     int accepted = 0;
     Vec<D> accepted_face[kMaxContacts];
@@ -132,16 +198,17 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
 namespace {
 
 template <int D>
-bool first_crossing_any(const WallSet<D>& walls, const Vec<D>& from, const Vec<D>& to, double& t, Vec<D>& normal) {
+bool first_crossing_any(const WallSet<D>& walls, const Vec<D>& from, const Vec<D>& to, double& t, Vec<D>& normal, int* which = nullptr) {
   bool found = false;
   t = 2.0;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     double tw;
     Eigen::Vector3d nw;
-    if (walls.index(w).first_crossing(to3<D>(from), to3<D>(to), tw, nw) && tw < t) {
+    if (walls.first_crossing(w, to3<D>(from), to3<D>(to), tw, nw) && tw < t) {
       t = tw;
       normal = from3<D>(nw);
       found = true;
+      if (which) *which = static_cast<int>(w);
     }
   }
   return found;
@@ -154,24 +221,26 @@ GuardStats stop_crossings(const WallSet<D>& walls, const Model<D>& model, const 
                           const std::vector<Vec<D>>& old_positions, std::vector<Vec<D>>& positions,
                           std::vector<Vec<D>>& velocities) {
   const double guard = model.options.wall_guard_distance * model.l0;
+  const double travel = walls.travel();
   std::atomic<std::size_t> stopped{0}, reverted{0};
   parallel_for(positions.size(), [&](std::size_t i) {
     const Vec<D> disp = positions[i] - old_positions[i];
     const double reach = disp.norm();
-    const double bound = contacts.clearance[i] - (old_positions[i] - contacts.anchor[i]).norm();
+    const double bound = contacts.clearance[i] - (old_positions[i] - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
     if (bound > reach + guard) return;  // cannot reach any wall in this move
     double t;
     Vec<D> nf;
-    if (!first_crossing_any(walls, old_positions[i], positions[i], t, nf)) return;
+    int wall = 0;
+    if (!first_crossing_any(walls, old_positions[i], positions[i], t, nf, &wall)) return;
     stopped.fetch_add(1, std::memory_order_relaxed);
     positions[i] = old_positions[i] + t * disp + guard * nf;  // nf points back to the particle's side
-    const double vn = velocities[i].dot(nf);
+    const double vn = (velocities[i] - walls.velocity(static_cast<std::size_t>(wall), positions[i])).dot(nf);  // relative to the wall
     if (vn < 0.0) velocities[i] -= vn * nf;
     double t2;
     Vec<D> n2;
     if (first_crossing_any(walls, old_positions[i], positions[i], t2, n2)) {
       positions[i] = old_positions[i];
-      velocities[i].setZero();
+      velocities[i] = walls.velocity(static_cast<std::size_t>(wall), old_positions[i]);  // held where it was, moving with the wall
       reverted.fetch_add(1, std::memory_order_relaxed);
     }
   });
@@ -190,7 +259,8 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
       const WallContact<D>& ct = contacts.contact[i][c];
       if (ct.distance >= guard) continue;
       target -= (guard - ct.distance) * ct.normal;
-      const double vn = velocities[i].dot(ct.normal);  // > 0: approaching this wall
+      const Vec<D> u_wall = walls.velocity(static_cast<std::size_t>(ct.wall), positions[i] + ct.distance * ct.normal);
+      const double vn = (velocities[i] - u_wall).dot(ct.normal);  // > 0: approaching this wall
       if (vn > 0.0) velocities[i] -= vn * ct.normal;
       moved = true;
     }
@@ -311,7 +381,7 @@ class GStoP final : public WallModel<D> {
         const Vec<D>& nh = cs[c].normal;
         const double d = cs[c].distance;
         const Mat<D> frame = stamp_frame<D>(nh);
-        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall);
+        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, positions[i] + d * nh);
         const int bmax = (D == 3) ? half : 0;
         for (int m = 0; m < layers; ++m)
           for (int a = -half; a <= half; ++a)
@@ -368,7 +438,8 @@ class GStoP final : public WallModel<D> {
           usum += w * velocities[j];
         }
         const Vec<D> u_fluid = wsum > 0.0 ? Vec<D>(usum / wsum) : velocities[i];
-        const Vec<D> u_wall = walls.velocity(contacts.contact[i][pts.contact[k]].wall);
+        const WallContact<D>& ct = contacts.contact[i][pts.contact[k]];
+        const Vec<D> u_wall = walls.velocity(ct.wall, positions[i] + ct.distance * ct.normal);
         pts.velocity[k] = 2.0 * u_wall - u_fluid;  // no-slip reflection: the mean of u_k and u(r_k') is u_wall
       }
     });
@@ -404,7 +475,7 @@ class Erp final : public WallModel<D> {
         const Vec<D>& nh = cs[c].normal;
         const Vec<D> q = positions[i] + cs[c].distance * nh;  // the wall point nearest i
         const Mat<D> R = reflection_matrix<D>(nh);
-        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall);
+        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, q);
         auto mirror_of = [&](int j) {
           const Vec<D> rel = positions[j] - q;
           if (rel.dot(nh) >= 0.0) return;  // on or behind the wall: nothing to mirror
@@ -430,12 +501,13 @@ class Erp final : public WallModel<D> {
     });
   }
 
-  void set_velocities(const Model<D>&, const WallSet<D>& walls, const std::vector<Vec<D>>&,
+  void set_velocities(const Model<D>&, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
                       const std::vector<Vec<D>>& velocities, const NeighbourList&, const WallContacts<D>& contacts,
                       VirtualPoints<D>& pts) const override {
     parallel_for(contacts.count.size(), [&](std::size_t i) {
       for (int k = pts.begin(i); k < pts.end(i); ++k) {
-        const Vec<D> u_wall = walls.velocity(contacts.contact[i][pts.contact[k]].wall);
+        const WallContact<D>& ct = contacts.contact[i][pts.contact[k]];
+        const Vec<D> u_wall = walls.velocity(ct.wall, positions[i] + ct.distance * ct.normal);
         pts.velocity[k] = 2.0 * u_wall - velocities[pts.source[k]];
       }
     });

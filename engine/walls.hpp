@@ -9,6 +9,7 @@
 // Neumann value, known); a mirror model such as ERP sources them from fluid particles j. The
 // operators and the PPE never ask which model is active (STYLE.md, point 3).
 #include "engine/model.hpp"
+#include "engine/motion.hpp"
 #include "engine/neighbours.hpp"
 #include "geometry/wall_index.hpp"
 
@@ -37,11 +38,29 @@ class WallSet {
   void add(std::string name, std::unique_ptr<geometry::WallIndex> index, bool is_closed);
   std::size_t size() const { return walls_.size(); }
   const std::string& name(std::size_t w) const { return walls_[w].name; }
+  // The wall's geometry in its body frame (its pose at rest, as the scene gives it).
   const geometry::WallIndex& index(std::size_t w) const { return *walls_[w].index; }
   bool is_closed(std::size_t w) const { return walls_[w].is_closed; }
-  // Rigid-wall kinematics at the current time (walls at rest until the motion module sets them).
-  Vec<D> velocity(std::size_t w) const { return walls_[w].velocity; }
-  Vec<D> acceleration(std::size_t w) const { return walls_[w].acceleration; }
+
+  // Prescribed motion (engine/motion.hpp). Walls without one stay at rest and cost nothing extra.
+  void set_motion(std::size_t w, std::unique_ptr<Motion> motion);
+  bool any_moving() const { return moving_; }
+  // Moves every wall with a motion to its pose at time t (s); the pose before is kept for the
+  // crossing test of the step that ends at t, and the wall travel bound grows by the largest
+  // displacement of any point of any moving wall.
+  void set_time(double t);
+  const RigidState& state(std::size_t w) const { return walls_[w].state; }
+  // m: an upper bound of how far any wall point has moved since t = 0 (summed per step).
+  double travel() const { return travel_; }
+
+  // Queries in world coordinates, answered in the body frame (the BVH is never rebuilt).
+  int query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out) const;
+  // The crossing of a particle's move from `from` (at the previous pose) to `to` (at the current pose).
+  bool first_crossing(std::size_t w, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double& t, Eigen::Vector3d& normal) const;
+  // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
+  Vec<D> velocity(std::size_t w, const Vec<D>& x) const;
+  Vec<D> acceleration(std::size_t w, const Vec<D>& x) const;
+  // World bounds of every wall at the current pose.
   geometry::Aabb bounds() const;
   // True when p lies inside at least one closed wall (the tank), or when no wall is closed.
   bool is_inside_tank(const Vec<D>& p) const;
@@ -51,10 +70,12 @@ class WallSet {
     std::string name;
     std::unique_ptr<geometry::WallIndex> index;
     bool is_closed;
-    Vec<D> velocity = Vec<D>::Zero();      // m/s
-    Vec<D> acceleration = Vec<D>::Zero();  // m/s^2
+    std::unique_ptr<Motion> motion;  // null: at rest
+    RigidState state, previous;
   };
   std::vector<Wall> walls_;
+  bool moving_ = false;
+  double travel_ = 0.0;
 };
 
 template <int D>
@@ -63,6 +84,7 @@ struct WallContacts {
   std::vector<std::uint8_t> count;  // contacts of each particle (0 = far from every wall)
   std::vector<double> clearance;    // m, distance to the nearest wall seen at anchor (a lower bound there)
   std::vector<Vec<D>> anchor;       // m, where the last query was made
+  std::vector<double> travel_at_anchor;  // m, the walls' travel bound when the last query was made
   void resize(std::size_t n);
   void invalidate();  // forces a query for every particle
 };

@@ -25,6 +25,46 @@ void write_dataset(hid_t group, const char* name, hid_t type, const void* data, 
   H5Sclose(space);
 }
 
+template <class T>
+void write_attribute(hid_t object, const char* name, hid_t type, const T& value) {
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t attr = H5Acreate2(object, name, type, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, type, &value);
+  H5Aclose(attr);
+  H5Sclose(scalar);
+}
+
+void write_string_attribute(hid_t object, const char* name, const std::string& value) {
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, std::max<std::size_t>(value.size(), 1));
+  H5Tset_strpad(type, H5T_STR_NULLTERM);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t attr = H5Acreate2(object, name, type, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attr, type, value.empty() ? "" : value.c_str());
+  H5Aclose(attr);
+  H5Sclose(scalar);
+  H5Tclose(type);
+}
+
+// Reads a whole dataset as T (HDF5 converts the stored type); returns false when it is absent.
+template <class T>
+bool read_all(hid_t file, const std::string& path, hid_t type, std::vector<T>& out) {
+  if (H5Lexists(file, path.c_str(), H5P_DEFAULT) <= 0) return false;
+  const hid_t set = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(set);
+  out.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  const herr_t ok = out.empty() ? 0 : H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(space);
+  H5Dclose(set);
+  return ok >= 0;
+}
+
+hid_t open_for_reading(const std::string& h5_path) {
+  const hid_t file = H5Fopen(h5_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(fmt::format("{}: cannot be opened as HDF5", h5_path));
+  return file;
+}
+
 }  // namespace
 
 FrameWriter::FrameWriter(const std::string& folder) : folder_(folder) {
@@ -39,6 +79,27 @@ FrameWriter::~FrameWriter() {
   if (file_ >= 0) H5Fclose(file_);
 }
 
+void FrameWriter::write_header(int dimension, double l0, const std::vector<WallGeometry>& walls) {
+  const hid_t root = H5Gopen2(file_, "/", H5P_DEFAULT);
+  write_attribute(root, "dimension", H5T_NATIVE_INT, dimension);
+  write_attribute(root, "l0", H5T_NATIVE_DOUBLE, l0);
+  H5Gclose(root);
+  const hid_t group = H5Gcreate2(file_, "/walls", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const WallGeometry& g = walls[w];
+    const hid_t wg = H5Gcreate2(group, fmt::format("{:02d}", w).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    write_string_attribute(wg, "name", g.name);
+    const std::uint8_t closed = g.closed ? 1 : 0;
+    write_attribute(wg, "closed", H5T_NATIVE_UINT8, closed);
+    write_dataset(wg, "vertices", H5T_NATIVE_DOUBLE, g.vertices.data(), g.vertices.size() / 3, 3);
+    write_dataset(wg, "faces", H5T_NATIVE_INT, g.faces.data(), g.faces.size() / static_cast<std::size_t>(g.face_size),
+                  static_cast<hsize_t>(g.face_size));
+    H5Gclose(wg);
+  }
+  H5Gclose(group);
+  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+}
+
 void FrameWriter::write(const Frame& f) {
   const int k = frames_written();
   const std::size_t n = f.pressure.size();
@@ -48,6 +109,7 @@ void FrameWriter::write(const Frame& f) {
   write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1);
   write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1);
   write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1);
+  if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12);
   const hid_t scalar = H5Screate(H5S_SCALAR);
   const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
   H5Awrite(attr, H5T_NATIVE_DOUBLE, &f.time);
@@ -143,5 +205,71 @@ std::vector<double> read_frame_dataset(const std::string& h5_path, int frame, co
   H5Fclose(file);
   return data;
 }
+
+std::vector<WallGeometry> read_walls(const std::string& h5_path) {
+  const hid_t file = open_for_reading(h5_path);
+  std::vector<WallGeometry> walls;
+  for (int w = 0;; ++w) {
+    const std::string g = fmt::format("/walls/{:02d}", w);
+    if (H5Lexists(file, "/walls", H5P_DEFAULT) <= 0 || H5Lexists(file, g.c_str(), H5P_DEFAULT) <= 0) break;
+    WallGeometry geo;
+    const hid_t wg = H5Gopen2(file, g.c_str(), H5P_DEFAULT);
+    if (H5Aexists(wg, "name") > 0) {
+      const hid_t attr = H5Aopen(wg, "name", H5P_DEFAULT);
+      const hid_t type = H5Aget_type(attr);
+      std::string name(H5Tget_size(type), '\0');
+      H5Aread(attr, type, name.data());
+      geo.name = name.c_str();
+      H5Tclose(type);
+      H5Aclose(attr);
+    }
+    if (H5Aexists(wg, "closed") > 0) {
+      std::uint8_t closed = 1;
+      const hid_t attr = H5Aopen(wg, "closed", H5P_DEFAULT);
+      H5Aread(attr, H5T_NATIVE_UINT8, &closed);
+      H5Aclose(attr);
+      geo.closed = closed != 0;
+    }
+    const hid_t set = H5Dopen2(wg, "faces", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    hsize_t dims[2] = {0, 0};
+    const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
+    geo.face_size = rank == 2 ? static_cast<int>(dims[1]) : 1;
+    H5Sclose(space);
+    H5Dclose(set);
+    H5Gclose(wg);
+    read_all(file, g + "/vertices", H5T_NATIVE_DOUBLE, geo.vertices);
+    read_all(file, g + "/faces", H5T_NATIVE_INT, geo.faces);
+    walls.push_back(std::move(geo));
+  }
+  H5Fclose(file);
+  return walls;
+}
+
+std::vector<double> read_wall_pose(const std::string& h5_path, int frame) {
+  const hid_t file = open_for_reading(h5_path);
+  std::vector<double> pose;
+  read_all(file, frame_name(frame) + "/wall_pose", H5T_NATIVE_DOUBLE, pose);
+  H5Fclose(file);
+  return pose;
+}
+
+namespace {
+template <class T>
+T read_root_attribute(const std::string& h5_path, const char* name, hid_t type, T fallback) {
+  const hid_t file = open_for_reading(h5_path);
+  T value = fallback;
+  if (H5Aexists(file, name) > 0) {
+    const hid_t attr = H5Aopen(file, name, H5P_DEFAULT);
+    H5Aread(attr, type, &value);
+    H5Aclose(attr);
+  }
+  H5Fclose(file);
+  return value;
+}
+}  // namespace
+
+int read_dimension(const std::string& h5_path) { return read_root_attribute<int>(h5_path, "dimension", H5T_NATIVE_INT, 0); }
+double read_l0(const std::string& h5_path) { return read_root_attribute<double>(h5_path, "l0", H5T_NATIVE_DOUBLE, 0.0); }
 
 }  // namespace slosh::output

@@ -4,6 +4,9 @@
 //                free_surface (N)}, attribute time (s); the file is flushed after every frame, so a
 //                run stopped at any moment leaves every finished frame readable;
 //   frames.xdmf  a ParaView time series over frames.h5, rewritten (atomically) after every frame;
+//                /walls/NN/{vertices (V x 3, body frame), faces (F x 3 triangles or F x 2 segments)},
+//                attributes name, closed; root attributes dimension, l0; per frame wall_pose (W x 12:
+//                R row-major, then t; x_world = R x_body + t), so a run folder renders on its own;
 //   probes.csv   time,NAME1,NAME2,... one row per probe sample, flushed per row.
 #include <cstdint>
 #include <fstream>
@@ -19,6 +22,15 @@ struct Frame {
   std::vector<double> pressure;      // Pa, N
   std::vector<std::uint8_t> type;    // 0 = fluid
   std::vector<std::uint8_t> free_surface;
+  std::vector<double> wall_pose;     // W x 12: R (row-major), t; empty: no walls written
+};
+
+struct WallGeometry {
+  std::string name;
+  bool closed = true;
+  int face_size = 3;             // 3: triangles; 2: segments (2D)
+  std::vector<double> vertices;  // m, V x 3, body frame (the wall at rest)
+  std::vector<int> faces;        // F x face_size
 };
 
 class FrameWriter {
@@ -27,6 +39,8 @@ class FrameWriter {
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
+  // Once, before the first frame: the run's dimension, spacing and wall geometry.
+  void write_header(int dimension, double l0, const std::vector<WallGeometry>& walls);
   void write(const Frame& frame);
   int frames_written() const { return static_cast<int>(times_.size()); }
 
@@ -55,5 +69,10 @@ struct FrameIndex {
 FrameIndex read_frame_index(const std::string& h5_path);
 // Reads one dataset of one frame as doubles (position and velocity flattened N x 3).
 std::vector<double> read_frame_dataset(const std::string& h5_path, int frame, const std::string& name);
+// The header written by write_header; empty / 0 for runs written before it existed.
+std::vector<WallGeometry> read_walls(const std::string& h5_path);
+std::vector<double> read_wall_pose(const std::string& h5_path, int frame);
+int read_dimension(const std::string& h5_path);
+double read_l0(const std::string& h5_path);
 
 }  // namespace slosh::output

@@ -17,6 +17,10 @@ Setup<D> build_setup(const Scene& scene) {
         geometry::Polyline2D lines = w.shape == "box" ? geometry::make_rectangle(w.min.head<2>(), w.max.head<2>())
                                                       : geometry::make_polygon(w.vertices, w.is_closed);
         const bool closed = lines.is_closed;
+        WallMesh mesh{w.name, closed, 2, {}, {}};
+        for (const auto& v : lines.vertices) mesh.vertices.insert(mesh.vertices.end(), {v.x(), v.y(), 0.0});
+        for (const auto& sgm : lines.segments) mesh.faces.insert(mesh.faces.end(), {sgm[0], sgm[1]});
+        setup.meshes.push_back(std::move(mesh));
         setup.walls.add(w.name, geometry::make_segment_index(std::move(lines)), closed);
       } else {
         geometry::TriangleMesh mesh = w.shape == "box"     ? geometry::make_box(w.min, w.max)
@@ -32,18 +36,52 @@ Setup<D> build_setup(const Scene& scene) {
               setup.warnings.push_back(fmt::format("wall '{}': {}; {}", w.name, f.what, f.action));
           }
         }
+        WallMesh kept{w.name, w.is_closed, 3, {}, {}};
+        for (const auto& v : mesh.vertices) kept.vertices.insert(kept.vertices.end(), {v.x(), v.y(), v.z()});
+        for (const auto& t : mesh.triangles) kept.faces.insert(kept.faces.end(), {t[0], t[1], t[2]});
+        setup.meshes.push_back(std::move(kept));
         setup.walls.add(w.name, geometry::make_triangle_index(std::move(mesh)), w.is_closed);
       }
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: wall '{}': {}", w.where, w.name, e.what()));
     }
   }
+  // Motions: the walls take their pose at t = 0 before the fluid is seeded in it.
+  for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+    const WallSpec& w = scene.walls[k];
+    if (w.motion.empty()) continue;
+    setup.walls.set_motion(k, engine::make_motion_chain(w.motion));
+    setup.any_moving = true;
+  }
+  if (setup.any_moving) {
+    // The swept box: every wall's bounds at kSweepSamples times over the run, widened by the
+    // largest move between two samples.
+    constexpr int kSweepSamples = 2000;
+    std::vector<engine::RigidState> last(scene.walls.size());
+    double step_move = 0.0;
+    for (int s = 0; s <= kSweepSamples; ++s) {
+      const double t = scene.end_time * s / kSweepSamples;
+      for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+        if (scene.walls[k].motion.empty()) continue;
+        const engine::RigidState st = engine::make_motion_chain(scene.walls[k].motion)->state(t);
+        const geometry::Aabb b = setup.walls.index(k).bounds();
+        for (int c = 0; c < 8; ++c) {
+          const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+          setup.swept.extend(st.to_world(x));
+          if (s > 0) step_move = std::max(step_move, (st.to_world(x) - last[k].to_world(x)).norm());
+        }
+        last[k] = st;
+      }
+    }
+    setup.swept.extend(setup.swept.min - Eigen::Vector3d::Constant(step_move));
+    setup.swept.extend(setup.swept.max + Eigen::Vector3d::Constant(step_move));
+  }
   const Vec<D> gravity = engine::from3<D>(scene.gravity);
   if (!(gravity.norm() > 0.0)) throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)", scene.path));
   const Vec<D> up = -gravity.normalized();
   std::vector<Vec<D>> points;
   try {
-    points = engine::seed_fluid<D>(setup.walls, scene.region, scene.model.l0, up, setup.free_surface_level);
+    points = engine::seed_fluid<D>(setup.walls, scene.region, scene.model.l0, up, scene.model.seed_packing, setup.free_surface_level);
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", scene.path, e.what()));
   }

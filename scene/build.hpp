@@ -5,6 +5,15 @@
 
 namespace slosh::scene {
 
+// A wall's polygons in its body frame, kept for the run folder (rendering) and the force probes.
+struct WallMesh {
+  std::string name;
+  bool closed = true;
+  int face_size = 3;             // 3: triangles (3D); 2: segments (2D)
+  std::vector<double> vertices;  // m, V x 3 (z = 0 in 2D)
+  std::vector<int> faces;        // F x face_size vertex indices
+};
+
 template <int D>
 struct Setup {
   engine::Model<D> model;
@@ -12,6 +21,9 @@ struct Setup {
   engine::ParticleSet<D> particles;
   double free_surface_level = 0;  // m, along -gravity
   std::vector<std::string> warnings;  // mesh-check warnings on the walls, one line each
+  std::vector<WallMesh> meshes;       // one per wall, in scene order
+  bool any_moving = false;
+  geometry::Aabb swept;               // m, the box the moving walls sweep over [0, end_time]
 };
 
 // Throws InputError naming the wall or region at fault.

@@ -131,6 +131,42 @@ Eigen::Vector3d vec3(const std::vector<double>& v) {
   return Eigen::Vector3d(v[0], v[1], v.size() > 2 ? v[2] : 0.0);
 }
 
+// One [walls.motion] table (README.md, "Motion"). Angles in degrees, lengths in m, times in s.
+engine::MotionSpec read_motion(const Value& v, const std::string& section, const std::string& path, const std::filesystem::path& folder, int d) {
+  Reader r(v, section, path);
+  engine::MotionSpec m;
+  m.where = where(v);
+  r.require("kind");
+  m.kind = r.choice("kind", "", {"sinusoidal_translation", "sinusoidal_rotation", "constant_velocity", "constant_rotation",
+                                 "constant_acceleration", "tabulated"});
+  const bool rotation = m.kind == "sinusoidal_rotation" || m.kind == "constant_rotation";
+  if (rotation || m.kind == "tabulated") {
+    if (r.has("centre")) m.centre = vec3(r.numbers("centre", d));
+  }
+  if (rotation) {
+    // 2D scenes rotate in the xy plane; 3D rotations need their axis.
+    m.axis = d == 2 ? Eigen::Vector3d::UnitZ() : vec3(r.numbers("axis", 3));
+  } else if (m.kind != "tabulated") {
+    m.axis = vec3(r.numbers("direction", d));
+  }
+  if (m.kind.rfind("sinusoidal", 0) == 0) {
+    m.amplitude = r.number("amplitude");
+    m.period = r.number("period");
+    m.phase_deg = r.number("phase_deg", 0.0);
+  } else if (m.kind == "constant_velocity" || m.kind == "constant_rotation") {
+    m.speed = r.number("speed");
+  } else if (m.kind == "constant_acceleration") {
+    m.acceleration = r.number("acceleration");
+  } else {
+    const std::string file = r.string("file");
+    m.file = std::filesystem::path(file).is_absolute() ? file : (folder / file).string();
+  }
+  m.ramp = r.number("ramp", 0.0);
+  m.start = r.number("start", 0.0);
+  r.finish();
+  return m;
+}
+
 // "a.b.0.c=value": sets the value, creating tables on the way.
 void apply_override(Value& root, const std::string& text) {
   const auto eq = text.find('=');
@@ -316,6 +352,18 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         spec.scale = w.number("scale", 1.0);
         spec.is_closed = w.boolean("closed", true);
       }
+      if (w.has("motion")) {
+        const Value& mv = w.raw("motion");
+        std::vector<const Value*> parts;
+        if (mv.is_table()) parts.push_back(&mv);
+        else if (mv.is_array()) for (const Value& e : mv.as_array()) parts.push_back(&e);
+        else throw InputError(fmt::format("{}: walls.{}.motion must be a table [walls.motion] or an array [[walls.motion]]", where(mv), k));
+        int m = 0;
+        for (const Value* part : parts) {
+          spec.motion.push_back(read_motion(*part, fmt::format("walls.{}.motion{}", k, mv.is_array() ? fmt::format(".{}", m) : ""), path, folder, d));
+          ++m;
+        }
+      }
       w.finish();
       scene.walls.push_back(std::move(spec));
       ++k;
@@ -328,6 +376,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.re_ratio = m.number("re_ratio", o.re_ratio);
     o.neighbour_skin = m.number("neighbour_skin", o.neighbour_skin);
     o.courant = m.number("courant", o.courant);
+    o.reference_packing = m.choice("reference_packing", "close_packed", {"close_packed", "lattice"}) == "lattice" ? engine::Packing::lattice : engine::Packing::close_packed;
+    o.seed_packing = m.choice("seed_packing", "lattice", {"lattice", "close_packed"}) == "lattice" ? engine::Packing::lattice : engine::Packing::close_packed;
     o.viscous_dt_ratio = m.number("viscous_dt_ratio", o.viscous_dt_ratio);
     o.viscosity = m.boolean("viscosity", o.viscosity);
     o.collision = m.boolean("collision", o.collision);
@@ -377,10 +427,35 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       probe.name = p.string("name");
       if (probe.name.empty() || probe.name.find_first_of(",\"\n") != std::string::npos || !names.insert(probe.name).second)
         throw InputError(fmt::format("{}: probe name '{}' must be unique, non-empty, without commas or quotes", where(pv), probe.name));
-      probe.kind = p.choice("kind", "pressure", {"pressure"});
-      probe.position = vec3(p.numbers("position", d));
-      probe.radius = p.number("radius", 0.0);
-      if (probe.radius < 0.0) throw InputError(fmt::format("{}: probes.{}.radius must be >= 0 m (0 = re)", where(pv), k));
+      probe.kind = p.choice("kind", "pressure", {"pressure", "wave_gauge", "force"});
+      auto wall_named = [&](const std::string& key, const std::string& name) {
+        for (const auto& w : scene.walls)
+          if (w.name == name) return;
+        std::string list;
+        for (const auto& w : scene.walls) list += (list.empty() ? "'" : ", '") + w.name + "'";
+        throw InputError(fmt::format("{}: probes.{}.{} = \"{}\" names no wall; the walls are {}", where(p.raw(key)), k, key, name, list));
+      };
+      if (probe.kind == "force") {
+        probe.wall = p.string("wall");
+        wall_named("wall", probe.wall);
+        if (p.has("centre")) probe.centre = vec3(p.numbers("centre", d));
+      } else {
+        if (p.has("frame")) {
+          probe.frame = p.string("frame");
+          if (probe.frame == "world") probe.frame.clear();
+          else wall_named("frame", probe.frame);
+        }
+        if (probe.kind == "pressure") {
+          probe.position = vec3(p.numbers("position", d));
+          probe.radius = p.number("radius", 0.0);
+          if (probe.radius < 0.0) throw InputError(fmt::format("{}: probes.{}.radius must be >= 0 m (0 = re)", where(pv), k));
+        } else {
+          probe.start = vec3(p.numbers("start", d));
+          probe.end = vec3(p.numbers("end", d));
+          if (!((probe.end - probe.start).norm() > 0.0))
+            throw InputError(fmt::format("{}: probes.{}: a wave gauge needs start and end at different points (the line it measures along)", where(pv), k));
+        }
+      }
       p.finish();
       scene.probes.push_back(std::move(probe));
       ++k;

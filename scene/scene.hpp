@@ -2,6 +2,7 @@
 // A scene file (TOML, SI units) compiled into the engine's option structs. Every key is checked:
 // an unknown key, a wrong type, a missing required key or a missing file is an InputError that
 // names the file, the line and the key. See README.md for the format.
+#include "engine/motion.hpp"
 #include "engine/options.hpp"
 #include "engine/probes.hpp"
 #include "engine/seeding.hpp"
@@ -22,6 +23,7 @@ struct WallSpec {
   double y0 = 0.0, y1 = 0.0;              // prism extent along y, m
   std::string file;                       // mesh, resolved against the scene's folder
   double scale = 1.0;                     // mesh units -> m
+  std::vector<engine::MotionSpec> motion;  // applied in order, the first to the body; empty = at rest
   std::string where;                      // "file:line" for messages
 };
 

@@ -39,7 +39,8 @@ struct RunResult {
   double max_speed = 0;             // m/s over the run
   std::size_t lost = 0;
   bool finite = true;
-  double profile_rms = 0;           // Pa, rms of P - rho g (h - l0/2 - y) over non-surface particles at the end
+  double profile_rms = 0;           // Pa, rms of P - rho g (surface - y) over non-surface particles at the end
+  double surface_level = 0;         // m, mean height of the surface particles away from the side walls, at the end
   std::vector<double> final_positions;
 };
 
@@ -62,6 +63,14 @@ RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
   }
   r.bottom_pressure_mean = samples ? sum / samples : 0.0;
   const auto& p = sim.particles();
+  double level_sum = 0;
+  int level_count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.is_surface[i] && p.position[i].x() > 0.05 && p.position[i].x() < 0.25 && p.position[i].y() > 0.1) {
+      level_sum += p.position[i].y();
+      ++level_count;
+    }
+  r.surface_level = level_count ? level_sum / level_count : 0.0;
   double sq = 0;
   int count = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -69,7 +78,7 @@ RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
     r.final_positions.push_back(p.position[i].x());
     r.final_positions.push_back(p.position[i].y());
     if (p.is_surface[i]) continue;
-    const double expected = 1000.0 * 9.81 * (0.2 - 0.005 - p.position[i].y());
+    const double expected = 1000.0 * 9.81 * (r.surface_level - p.position[i].y());
     sq += (p.pressure[i] - expected) * (p.pressure[i] - expected);
     ++count;
   }
@@ -83,14 +92,19 @@ TEST_CASE("water at rest in a small 2D tank holds hydrostatic pressure, loses no
   const RunResult r = run_small_tank();
   CHECK(r.lost == 0);
   CHECK(r.finite);
-  // MPS puts P = 0 on the surface particles, half a spacing below the nominal free surface, so
-  // the discrete solution is rho g (h - l0/2): a first-order offset of l0 / (2h) = 2.5 % here.
-  // Beyond that offset the bottom probe must agree within 1 %.
+  // MPS puts P = 0 on the surface particles, half a spacing below the free surface, so the
+  // discrete solution is rho g (y_s - y) with y_s the surface particles' height: the bottom probe
+  // must read rho g y_s within 1 %. Over this short run the square seed is still rearranging
+  // towards the close packing (the reference, ModelOptions::reference_packing), which first
+  // expands it by up to n0(square)/n0(close) - 1 = 1.3 %: the column's height (y_s + l0/2) must stay
+  // within 2 % of the fill height, and the probe within 2.5 % (the l0/2h offset) + 2 % of rho g h.
   const double theory = 1000.0 * 9.81 * 0.2;
   constexpr double kSurfaceOffset = 0.01 / (2 * 0.2);
-  constexpr double kTolerance = 0.01;
-  CHECK(std::abs(r.bottom_pressure_mean - theory) / theory <= kSurfaceOffset + kTolerance);
-  CHECK(std::abs(r.bottom_pressure_mean - theory * (1 - kSurfaceOffset)) / theory <= kTolerance);
+  constexpr double kTolerance = 0.01, kVolumeTolerance = 0.02;
+  INFO("surface particles at " << r.surface_level << " m, probe " << r.bottom_pressure_mean << " Pa");
+  CHECK(std::abs(r.surface_level + 0.005 - 0.2) / 0.2 <= kVolumeTolerance);
+  CHECK(std::abs(r.bottom_pressure_mean - theory) / theory <= kSurfaceOffset + kVolumeTolerance);
+  CHECK(std::abs(r.bottom_pressure_mean - 1000.0 * 9.81 * r.surface_level) / theory <= kTolerance);
   // Every particle's pressure follows the hydrostatic line: rms deviation within 2 % of the bottom value.
   CHECK(r.profile_rms <= 0.02 * theory);
   // At rest means at rest: speeds stay far below the free-fall speed over a spacing, sqrt(2 g l0) = 0.44 m/s.

@@ -41,3 +41,30 @@ TEST_CASE("lattice constants match a hand count in 2D at re = 2.1 l0", "[kernel]
   CHECK(n0 == Approx(4 * (w1 + w2 + w3)).epsilon(1e-14));
   CHECK(lambda == Approx((w1 + 2 * w2 + 4 * w3) / (w1 + w2 + w3)).epsilon(1e-14));  // sum r^2 w / sum w
 }
+
+TEST_CASE("close-packed constants match a hand count of the hexagonal lattice in 2D", "[kernel]") {
+  // Hexagonal lattice with one particle per unit area: spacing a = sqrt(2/sqrt(3)) = 1.0746.
+  // Within re = 2.1: 6 at a and 6 at sqrt(3) a = 1.861 (2a = 2.149 lies outside).
+  double n0, count0, lambda;
+  slosh::engine::close_packed_constants<2>(1.0, 2.1, n0, count0, lambda);
+  const double a = std::sqrt(2.0 / std::sqrt(3.0));
+  const double w1 = kernel_weight(a, 2.1), w2 = kernel_weight(std::sqrt(3.0) * a, 2.1);
+  CHECK(count0 == 12);
+  CHECK(n0 == Approx(6 * (w1 + w2)).epsilon(1e-14));
+  CHECK(lambda == Approx((a * a * w1 + 3 * a * a * w2) / (w1 + w2)).epsilon(1e-14));
+  // The close packing holds fewer neighbours' weight than the square lattice at equal volume: the
+  // square lattice's n0 would compress it (the reason for ModelOptions::reference_packing).
+  double sq_n0, sq_count, sq_lambda;
+  slosh::engine::lattice_constants<2>(1.0, 2.1, sq_n0, sq_count, sq_lambda);
+  CHECK(n0 < sq_n0);
+}
+
+TEST_CASE("close-packed constants in 3D count the fcc shells with one particle per unit volume", "[kernel]") {
+  // fcc with nearest distance 2^(1/6) = 1.1225: shells of 12 at d, 6 at sqrt(2) d = 1.587 and 24 at
+  // sqrt(3) d = 1.944 lie within 2.1; the next (12 at 2d = 2.245) does not.
+  double n0, count0, lambda;
+  slosh::engine::close_packed_constants<3>(1.0, 2.1, n0, count0, lambda);
+  const double d = std::pow(2.0, 1.0 / 6.0);
+  CHECK(count0 == 42);
+  CHECK(n0 == Approx(12 * kernel_weight(d, 2.1) + 6 * kernel_weight(std::sqrt(2.0) * d, 2.1) + 24 * kernel_weight(std::sqrt(3.0) * d, 2.1)).epsilon(1e-13));
+}

@@ -11,6 +11,7 @@ template <int D>
 Model<D> unit_model(double l0) {
   ModelOptions o;
   o.l0 = l0;
+  o.reference_packing = Packing::lattice;  // these tests run on the simple-cubic lattice
   return compile_model<D>(o, FluidOptions{}, Vec<D>::Zero(), 1.0);
 }
 

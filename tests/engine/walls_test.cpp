@@ -49,6 +49,7 @@ FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
   ModelOptions o;
   o.l0 = 0.01;
   o.stamp = stamp;
+  o.reference_packing = Packing::lattice;  // the stamp continues the simple-cubic lattice
   Vec<D> g = Vec<D>::Zero();
   g[D - 1] = -9.81;
   c.model = compile_model<D>(o, FluidOptions{}, g, 0.4);

@@ -1,0 +1,60 @@
+#pragma once
+// Probes that ride with a tank: wave gauges (free-surface elevation along a line fixed to a wall)
+// and the pressure force and moment of the fluid on a wall mesh.
+//
+// Wave gauge: the number density of the fluid particles, n(s) = sum_j w(|r_j - x(s)|), sampled
+// along the gauge line x(s) = start + s (end - start)/|end - start|; the surface is the highest s
+// where n(s) falls through kGaugeDensityFraction n0. At a flat surface the physical surface lies
+// half a spacing above the top particle centres, where the kernel support is about half filled,
+// so the fraction 0.5 reads the surface there, not at the particle centres.
+//
+// Wall force: quadrature points cover the wall (spacing l0/2, in the body frame). The pressure at
+// a quadrature point q on each side of the wall is the kernel-weighted mean of the near fluid
+// particles' pressure carried to q with the wall's Neumann condition (eq. 33, the G-StoP wall
+// pressure): P(q) = sum_i w_i (P_i + rho (g - a_wall(q)).(q - r_i)) / sum_i w_i, exact for a
+// hydrostatic field. The force on the wall is sum_q area_q (P_-(q) - P_+(q)) n_q, n_q the face
+// normal pointing to the + side; a thin baffle with fluid on both sides gets both. The viscous
+// shear is not included (it is orders of magnitude smaller in sloshing).
+#include "engine/model.hpp"
+#include "engine/motion.hpp"
+#include "engine/neighbours.hpp"
+#include "engine/particles.hpp"
+
+#include <vector>
+
+namespace slosh::engine {
+
+constexpr double kGaugeDensityFraction = 0.5;  // n/n0 at the surface (see above)
+constexpr double kGaugeSampleSpacing = 0.25;   // gauge samples per l0: 4, so the crossing is interpolated within l0/4
+constexpr double kForceQuadratureSpacing = 0.5;  // quadrature point spacing on walls, in l0
+
+// Elevation (m) of the free surface along the gauge, measured from start towards end; NaN when
+// the fluid does not reach the gauge at all; the full length when the gauge is submerged.
+template <int D>
+double wave_elevation(const ParticleSet<D>& particles, const Model<D>& model, const Vec<D>& start, const Vec<D>& end,
+                      std::vector<double>& scratch);
+
+template <int D>
+struct WallQuadrature {
+  std::vector<Vec<D>> point;   // m, body frame
+  std::vector<Vec<D>> normal;  // unit face normal, body frame (either orientation; the + side)
+  std::vector<double> area;    // m^2 in 3D, m in 2D
+};
+
+// Points on every triangle (3D, faces F x 3) or segment (2D, faces F x 2) of a wall, about spacing
+// apart, with their share of the area. vertices: V x 3, body frame.
+template <int D>
+WallQuadrature<D> make_wall_quadrature(const std::vector<double>& vertices, const std::vector<int>& faces, double spacing);
+
+struct WallLoad {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // N (3D) or N/m (2D), on the wall, world frame
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // N m (3D) or N (2D, z only), about the centre
+  double wetted_area = 0.0;                          // m^2 (3D) or m (2D) with fluid within re
+};
+
+// Force and moment of the fluid pressure on one wall at its current pose. grid is scratch.
+template <int D>
+WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const WallQuadrature<D>& quadrature,
+                   const RigidState& pose, const Eigen::Vector3d& moment_centre, CellGrid<D>& grid);
+
+}  // namespace slosh::engine
