@@ -5,6 +5,7 @@
 #include "core/timer.hpp"
 #include "engine/probes.hpp"
 #include "engine/simulation.hpp"
+#include "engine/tank_probes.hpp"
 #include "output/frame_writer.hpp"
 #include "scene/build.hpp"
 
@@ -15,7 +16,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <memory>
 
 namespace slosh::app {
 namespace {
@@ -42,8 +45,27 @@ output::Frame make_frame(const engine::Simulation<D>& sim) {
   f.pressure = p.pressure;
   f.type = p.type;
   f.free_surface = p.is_surface;
+  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+    const engine::RigidState& st = sim.walls().state(w);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) f.wall_pose.push_back(st.R(r, c));
+    for (int r = 0; r < 3; ++r) f.wall_pose.push_back(st.t[r]);
+  }
   return f;
 }
+
+// Z-Y-X angles (roll, pitch, yaw; degrees) of R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Vector3d zyx_degrees(const Eigen::Matrix3d& R) {
+  constexpr double deg = 180.0 / 3.14159265358979323846;
+  return Eigen::Vector3d(std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))) * deg;
+}
+
+// One probes.csv sampler per probe: its columns and how to fill them from the simulation.
+template <int D>
+struct ProbeSampler {
+  std::vector<std::string> columns;
+  std::function<void(const engine::Simulation<D>&, std::vector<double>&)> sample;
+};
 
 std::string json_string(const std::string& s) {
   std::string out = "\"";
@@ -63,11 +85,76 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   // Everything that can fail on input fails here, before the run folder exists.
   scene::Setup<D> setup = scene::build_setup<D>(scene);
   for (const auto& w : setup.warnings) std::fprintf(stderr, "slosh: warning: %s\n", w.c_str());
-  std::vector<double> probe_radius;
-  for (const auto& p : scene.probes) probe_radius.push_back(p.radius > 0.0 ? p.radius : setup.model.re);
   const std::size_t n = setup.particles.size();
   const double free_surface_level = setup.free_surface_level;
-  engine::Simulation<D> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles));
+  const std::vector<scene::WallMesh> meshes = setup.meshes;
+  auto wall_index = [&](const std::string& name) {
+    for (std::size_t w = 0; w < scene.walls.size(); ++w)
+      if (scene.walls[w].name == name) return static_cast<int>(w);
+    return -1;
+  };
+  // Probes (README.md, "Probes"): positions in a wall's frame follow that wall's pose.
+  std::vector<ProbeSampler<D>> samplers;
+  const double re = setup.model.re, l0 = setup.model.l0;
+  auto to_world = [](const engine::Simulation<D>& s, int frame, const Eigen::Vector3d& x) {
+    return frame < 0 ? x : s.walls().state(static_cast<std::size_t>(frame)).to_world(x);
+  };
+  for (const auto& pd : scene.probes) {
+    ProbeSampler<D> ps;
+    const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
+    if (pd.kind == "pressure") {
+      const double radius = pd.radius > 0.0 ? pd.radius : re;
+      ps.columns = {pd.name};
+      ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
+        out.push_back(engine::sample_pressure<D>(s.particles(), engine::from3<D>(to_world(s, frame, pd.position)), radius));
+      };
+    } else if (pd.kind == "wave_gauge") {
+      ps.columns = {pd.name};
+      auto scratch = std::make_shared<std::vector<double>>();
+      ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
+        out.push_back(engine::wave_elevation<D>(s.particles(), s.model(), engine::from3<D>(to_world(s, frame, pd.start)),
+                                                engine::from3<D>(to_world(s, frame, pd.end)), *scratch));
+      };
+    } else {
+      const int w = wall_index(pd.wall);
+      const scene::WallMesh& mesh = meshes[static_cast<std::size_t>(w)];
+      auto quad = std::make_shared<engine::WallQuadrature<D>>(
+          engine::make_wall_quadrature<D>(mesh.vertices, mesh.faces, engine::kForceQuadratureSpacing * l0));
+      auto grid = std::make_shared<engine::CellGrid<D>>();
+      for (const char* c : D == 2 ? std::vector<const char*>{"fx", "fy", "mz"} : std::vector<const char*>{"fx", "fy", "fz", "mx", "my", "mz"})
+        ps.columns.push_back(pd.name + "." + c);
+      ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
+        const engine::RigidState& st = s.walls().state(static_cast<std::size_t>(w));
+        const engine::WallLoad load = engine::wall_load<D>(s.particles(), s.model(), *quad, st, st.to_world(pd.centre), *grid);
+        for (int a = 0; a < D; ++a) out.push_back(load.force[a]);
+        if constexpr (D == 2) out.push_back(load.moment.z());
+        else for (int a = 0; a < 3; ++a) out.push_back(load.moment[a]);
+      };
+    }
+    samplers.push_back(std::move(ps));
+  }
+  // The motion of every moving wall: the displacement of its bounding-box centre and its angles.
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    if (scene.walls[w].motion.empty()) continue;
+    const geometry::Aabb b = setup.walls.index(w).bounds();
+    const Eigen::Vector3d centre = 0.5 * (b.min + b.max);
+    ProbeSampler<D> ps;
+    const std::string& name = scene.walls[w].name;
+    ps.columns = D == 2 ? std::vector<std::string>{name + ".x", name + ".y", name + ".angle_deg"}
+                        : std::vector<std::string>{name + ".x", name + ".y", name + ".z", name + ".roll_deg", name + ".pitch_deg", name + ".yaw_deg"};
+    ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
+      const engine::RigidState& st = s.walls().state(w);
+      const Eigen::Vector3d d = st.to_world(centre) - centre;
+      for (int a = 0; a < D; ++a) out.push_back(d[a]);
+      const Eigen::Vector3d ang = zyx_degrees(st.R);
+      if constexpr (D == 2) out.push_back(ang.z());
+      else for (int a = 0; a < 3; ++a) out.push_back(ang[a]);
+    };
+    samplers.push_back(std::move(ps));
+  }
+  const bool any_moving = setup.any_moving;
+  const geometry::Aabb swept = setup.swept;
+  engine::Simulation<D> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles), any_moving ? &swept : nullptr);
 
   std::error_code ec;
   fs::create_directories(flags.out_dir, ec);
@@ -80,14 +167,19 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     s << scene.source_text;
   }
   output::FrameWriter frames(flags.out_dir);
+  {
+    std::vector<output::WallGeometry> geometry;
+    for (const auto& m : meshes) geometry.push_back({m.name, m.closed, m.face_size, m.vertices, m.faces});
+    frames.write_header(D, l0, geometry);
+  }
   std::vector<std::string> columns;
-  for (const auto& p : scene.probes) columns.push_back(p.name);
+  for (const auto& ps : samplers) columns.insert(columns.end(), ps.columns.begin(), ps.columns.end());
   output::ProbeWriter probes((fs::path(flags.out_dir) / "probes.csv").string(), columns);
 
+  std::vector<double> values;
   auto sample = [&] {
-    std::vector<double> values;
-    for (std::size_t k = 0; k < scene.probes.size(); ++k)
-      values.push_back(engine::sample_pressure<D>(sim.particles(), engine::from3<D>(scene.probes[k].position), probe_radius[k]));
+    values.clear();
+    for (const auto& ps : samplers) ps.sample(sim, values);
     probes.write(sim.time(), values);
   };
 
@@ -175,6 +267,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("scene", json_string(scene.name));
   field("dimension", std::to_string(D));
   field("wall_model", json_string(scene.model.wall_model));
+  field("moving_walls", any_moving ? "true" : "false");
   field("stamp", json_string(scene.model.stamp));
   field("l0", json_number(scene.model.l0));
   field("particles", std::to_string(n));

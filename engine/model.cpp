@@ -75,6 +75,26 @@ double flat_surface_asymmetry(double l0, double re) {
 }
 
 template <int D>
+double flat_surface_density(double l0, double re) {
+  const int reach = static_cast<int>(std::ceil(re / l0)) + 1;
+  const int kz = (D == 3) ? reach : 0;
+  constexpr int kLateralSamples = 8;  // per axis within one cell
+  const int sz = (D == 3) ? kLateralSamples : 1;
+  double total = 0;
+  for (int a = 0; a < kLateralSamples; ++a)
+    for (int b = 0; b < sz; ++b) {
+      const double ox = (a + 0.5) / kLateralSamples * l0, oz = (D == 3) ? (b + 0.5) / kLateralSamples * l0 : 0.0;
+      for (int i = -reach; i <= reach; ++i)
+        for (int k = -kz; k <= kz; ++k)
+          for (int j = 0; j <= reach; ++j) {  // rows at depths (j + 1/2) l0 below the edge
+            const double dx = i * l0 - ox, dz = k * l0 - oz, dy = (j + 0.5) * l0;
+            total += kernel_weight(std::sqrt(dx * dx + dy * dy + dz * dz), re);
+          }
+    }
+  return total / (kLateralSamples * sz);
+}
+
+template <int D>
 Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, const Vec<D>& gravity, double fluid_height) {
   Model<D> m;
   m.options = options;
@@ -89,6 +109,7 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
     lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
   m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
   m.surface_asymmetry0 = flat_surface_asymmetry<D>(m.l0, m.re);
+  m.surface_density = flat_surface_density<D>(m.l0, m.re);
   m.fluid_height = fluid_height;
   const double g = gravity.norm();
   // Free-fall speed over the fluid height: the largest speed a gravity-driven flow reaches.
@@ -102,6 +123,8 @@ template void lattice_constants<2>(double, double, double&, double&, double&);
 template void lattice_constants<3>(double, double, double&, double&, double&);
 template void close_packed_constants<2>(double, double, double&, double&, double&);
 template void close_packed_constants<3>(double, double, double&, double&, double&);
+template double flat_surface_density<2>(double, double);
+template double flat_surface_density<3>(double, double);
 template double flat_surface_asymmetry<2>(double, double);
 template double flat_surface_asymmetry<3>(double, double);
 template Model<2> compile_model<2>(const ModelOptions&, const FluidOptions&, const Vec<2>&, double);

@@ -18,6 +18,7 @@ struct Model {
   double lambda = 0;     // m^2, eq. 9 on the full lattice
   double surface_asymmetry0 = 0;  // m, |sum r_ij w_ij| of a particle on a flat free surface of the lattice
   double laplacian_scale = 0;  // 2d / (lambda n0), 1/m^2
+  double surface_density = 0;  // number density at a flat lattice surface, l0/2 above the top row (lateral mean)
   double dt_max = 0;     // s
   double av_sound_speed = 0;  // m/s
   double fluid_height = 0;    // m, initial fluid height along gravity (for the default bounds)
@@ -30,6 +31,11 @@ void lattice_constants(double l0, double re, double& n0, double& count0, double&
 // The same constants for the close packing (hexagonal in 2D, fcc in 3D) of volume l0^d per particle.
 template <int D>
 void close_packed_constants(double l0, double re, double& n0, double& count0, double& lambda);
+
+// Number density at the edge of a half-space lattice (l0/2 above its top row), averaged over the
+// lateral position within one cell: where a wave gauge reads the surface.
+template <int D>
+double flat_surface_density(double l0, double re);
 
 // |sum r_j w_j| over the lattice half-space below a particle on a flat free surface (m).
 template <int D>

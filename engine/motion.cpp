@@ -35,17 +35,28 @@ Coordinate ramped(Coordinate c, double tau, double ramp) {
   return {s * c.q, ds * c.q + s * c.dq, dds * c.q + 2.0 * ds * c.dq + s * c.ddq};
 }
 
-// q(tau) for the analytic kinds, before the ramp.
-Coordinate analytic_coordinate(const MotionSpec& s, double tau) {
-  if (s.kind == "sinusoidal_translation" || s.kind == "sinusoidal_rotation") {
-    const double w = 2.0 * std::numbers::pi / s.period, phase = s.phase_deg * kDeg;
-    const double a = s.kind == "sinusoidal_rotation" ? s.amplitude * kDeg : s.amplitude;
-    return {a * std::sin(w * tau + phase), a * w * std::cos(w * tau + phase), -a * w * w * std::sin(w * tau + phase)};
-  }
-  if (s.kind == "constant_velocity") return {s.speed * tau, s.speed, 0.0};
-  if (s.kind == "constant_rotation") return {s.speed * kDeg * tau, s.speed * kDeg, 0.0};
-  // constant_acceleration
-  return {0.5 * s.acceleration * tau * tau, s.acceleration * tau, s.acceleration};
+// The integrals of the ramp: S1(u) = int_0^u s, S2(u) = int_0^u S1 (u in units of the ramp time).
+double ramp_integral1(double u) {
+  if (u <= 0.0) return 0.0;
+  if (u >= 1.0) return 0.5 + (u - 1.0);
+  return u * u * u * u * (2.5 - 3.0 * u + u * u);
+}
+double ramp_integral2(double u) {
+  if (u <= 0.0) return 0.0;
+  if (u >= 1.0) return 1.0 / 7.0 + 0.5 * (u - 1.0) + 0.5 * (u - 1.0) * (u - 1.0);
+  return u * u * u * u * u * (0.5 - 0.5 * u + u * u / 7.0);
+}
+
+// A constant rate (velocity, angular velocity or acceleration) switched on through the ramp: the
+// rate itself is multiplied by s(tau / ramp), so the motion starts from rest and never overshoots.
+// order 1: q' = c s; order 2: q'' = c s.
+Coordinate ramped_rate(double c, int order, double tau, double ramp) {
+  if (ramp <= 0.0) return order == 1 ? Coordinate{c * tau, c, 0.0} : Coordinate{0.5 * c * tau * tau, c * tau, c};
+  const double u = tau / ramp;
+  double s, ds, dds;
+  smoothstep5(u, s, ds, dds);
+  if (order == 1) return {c * ramp * ramp_integral1(u), c * s, c * ds / ramp};
+  return {c * ramp * ramp * ramp_integral2(u), c * ramp * ramp_integral1(u), c * s};
 }
 
 class AnalyticMotion final : public Motion {
@@ -54,7 +65,19 @@ class AnalyticMotion final : public Motion {
   RigidState state(double time) const override {
     const double tau = time - s_.start;
     if (tau <= 0.0) return {};
-    const Coordinate c = ramped(analytic_coordinate(s_, tau), tau, s_.ramp);
+    Coordinate c;
+    if (s_.kind == "sinusoidal_translation" || s_.kind == "sinusoidal_rotation") {
+      // The ramp multiplies the displacement (or angle).
+      const double w = 2.0 * std::numbers::pi / s_.period, phase = s_.phase_deg * kDeg;
+      const double a = s_.kind == "sinusoidal_rotation" ? s_.amplitude * kDeg : s_.amplitude;
+      c = ramped({a * std::sin(w * tau + phase), a * w * std::cos(w * tau + phase), -a * w * w * std::sin(w * tau + phase)}, tau, s_.ramp);
+    } else if (s_.kind == "constant_velocity") {
+      c = ramped_rate(s_.speed, 1, tau, s_.ramp);
+    } else if (s_.kind == "constant_rotation") {
+      c = ramped_rate(s_.speed * kDeg, 1, tau, s_.ramp);
+    } else {
+      c = ramped_rate(s_.acceleration, 2, tau, s_.ramp);
+    }
     const bool rotation = s_.kind == "sinusoidal_rotation" || s_.kind == "constant_rotation";
     return rotation ? rotation_about(s_.axis, s_.centre, c.q, c.dq, c.ddq) : translation_along(s_.axis, c.q, c.dq, c.ddq);
   }

@@ -58,7 +58,9 @@ struct MotionSpec {
   double phase_deg = 0.0;   // degrees: q = A sin(2 pi t / T + phase)
   double speed = 0.0;       // m/s (constant_velocity) or degrees/s (constant_rotation)
   double acceleration = 0.0;  // m/s^2 (constant_acceleration)
-  double ramp = 0.0;        // s, smooth ramp-in from rest: q(t) -> s(t/ramp) q(t), s the C2 quintic smoothstep
+  // s, smooth ramp-in from rest with the C2 quintic smoothstep s(t/ramp): it multiplies a
+  // sinusoid's displacement (or angle), a constant velocity's speed, a constant acceleration itself.
+  double ramp = 0.0;
   double start = 0.0;       // s, the motion starts here (at rest before)
   std::string file;         // tabulated: path of the 6-DOF file
   std::string where;        // "file:line" for messages

@@ -72,7 +72,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     }
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
-    if (region.kind == FluidRegion::Kind::tank && up.dot(p) > region.fill_height) continue;
+    if (region.kind == FluidRegion::Kind::tank && up.dot(p) > region.level_at(p[0])) continue;
     const bool inside = walls.is_inside_tank(p);
     if (!inside) {
       if (region.kind == FluidRegion::Kind::box)
@@ -99,7 +99,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
             q[1] += ((b + 0.5) / kCellSamples - 0.5) * l0;
             if constexpr (D == 3) q[2] += ((c + 0.5) / kCellSamples - 0.5) * l0;
             ++total_samples;
-            if (region.kind == FluidRegion::Kind::tank && up.dot(q) > region.fill_height) continue;
+            if (region.kind == FluidRegion::Kind::tank && up.dot(q) > region.level_at(q[0])) continue;
             if (walls.is_inside_tank(q)) ++inside;
           }
       if (2 * inside < total_samples) continue;

@@ -13,6 +13,11 @@ struct FluidRegion {
   Eigen::Vector3d min = Eigen::Vector3d::Zero();  // m, box corners (z ignored in 2D)
   Eigen::Vector3d max = Eigen::Vector3d::Zero();
   double fill_height = 0.0;  // m, tank fill: the height along -gravity (up . x) up to which it is filled
+  // Tank fill only: an initially tilted surface, level(x) = fill_height + surface_slope (x - slope_origin)
+  // along the first axis (a free-oscillation start; 0 = flat).
+  double surface_slope = 0.0;   // m/m
+  double slope_origin = 0.0;    // m, x where the tilted surface meets fill_height
+  double level_at(double x) const { return fill_height + surface_slope * (x - slope_origin); }
 };
 
 // Lattice points at min + (i + 1/2) l0: fills a box (every point must lie inside the tank) or the

@@ -30,7 +30,7 @@ double wave_elevation(const ParticleSet<D>& particles, const Model<D>& model, co
       n[static_cast<std::size_t>(k)] += kernel_weight(std::sqrt(perp2 + s * s), re);
     }
   }
-  const double level = kGaugeDensityFraction * model.n0;
+  const double level = model.surface_density;
   for (int k = samples - 1; k >= 0; --k) {
     const double nk = n[static_cast<std::size_t>(k)];
     if (nk < level) continue;

@@ -4,9 +4,9 @@
 //
 // Wave gauge: the number density of the fluid particles, n(s) = sum_j w(|r_j - x(s)|), sampled
 // along the gauge line x(s) = start + s (end - start)/|end - start|; the surface is the highest s
-// where n(s) falls through kGaugeDensityFraction n0. At a flat surface the physical surface lies
-// half a spacing above the top particle centres, where the kernel support is about half filled,
-// so the fraction 0.5 reads the surface there, not at the particle centres.
+// where n(s) falls through Model::surface_density, the density at the edge of a flat lattice half a
+// spacing above its top row (0.69 n0 in 2D at re = 2.1 l0: the kernel is peaked, so not 0.5). The
+// gauge so reads the physical surface, not the particle centres.
 //
 // Wall force: quadrature points cover the wall (spacing l0/2, in the body frame). The pressure at
 // a quadrature point q on each side of the wall is the kernel-weighted mean of the near fluid
@@ -24,7 +24,6 @@
 
 namespace slosh::engine {
 
-constexpr double kGaugeDensityFraction = 0.5;  // n/n0 at the surface (see above)
 constexpr double kGaugeSampleSpacing = 0.25;   // gauge samples per l0: 4, so the crossing is interpolated within l0/4
 constexpr double kForceQuadratureSpacing = 0.5;  // quadrature point spacing on walls, in l0
 

@@ -80,8 +80,13 @@ Setup<D> build_setup(const Scene& scene) {
   if (!(gravity.norm() > 0.0)) throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)", scene.path));
   const Vec<D> up = -gravity.normalized();
   std::vector<Vec<D>> points;
+  engine::FluidRegion region = scene.region;
+  if (!scene.region_slope_origin_set) {
+    const geometry::Aabb b = setup.walls.bounds();
+    region.slope_origin = 0.5 * (b.min.x() + b.max.x());
+  }
   try {
-    points = engine::seed_fluid<D>(setup.walls, scene.region, scene.model.l0, up, scene.model.seed_packing, setup.free_surface_level);
+    points = engine::seed_fluid<D>(setup.walls, region, scene.model.l0, up, scene.model.seed_packing, setup.free_surface_level);
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", scene.path, e.what()));
   }
@@ -93,9 +98,26 @@ Setup<D> build_setup(const Scene& scene) {
   const double rho_g = scene.fluid.density * gravity.norm();
   for (std::size_t i = 0; i < points.size(); ++i) {
     setup.particles.position[i] = points[i];
+    const double level = region.kind == engine::FluidRegion::Kind::tank ? region.level_at(points[i][0]) : setup.free_surface_level;
     setup.particles.pressure[i] = scene.initial_pressure == engine::InitialPressure::hydrostatic
-                                      ? std::max(0.0, rho_g * (setup.free_surface_level - up.dot(points[i])))
+                                      ? std::max(0.0, rho_g * (level - up.dot(points[i])))
                                       : 0.0;
+  }
+  // Initial velocity: rigidly with the tank that holds the fluid: the closed wall containing the
+  // particle, else (an open vessel such as a glass) the only moving wall.
+  if (scene.initial_velocity_from_tank && setup.any_moving) {
+    int only_moving = -1, moving = 0;
+    for (std::size_t w = 0; w < scene.walls.size(); ++w)
+      if (!scene.walls[w].motion.empty()) { only_moving = static_cast<int>(w); ++moving; }
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      int holder = moving == 1 ? only_moving : -1;
+      for (std::size_t w = 0; w < scene.walls.size(); ++w)
+        if (setup.walls.is_closed(w) && setup.walls.index(w).contains(setup.walls.state(w).to_body(engine::to3<D>(points[i])))) {
+          holder = static_cast<int>(w);
+          break;
+        }
+      if (holder >= 0) setup.particles.velocity[i] = setup.walls.velocity(static_cast<std::size_t>(holder), points[i]);
+    }
   }
   return setup;
 }

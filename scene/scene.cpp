@@ -293,6 +293,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.fluid.kinematic_viscosity = f.number("viscosity", 1.0e-6);
     scene.initial_pressure = f.choice("initial_pressure", "hydrostatic", {"hydrostatic", "zero"}) == "zero"
                                  ? engine::InitialPressure::zero : engine::InitialPressure::hydrostatic;
+    scene.initial_velocity_from_tank = f.choice("initial_velocity", "tank", {"tank", "rest"}) == "tank";
     Reader r(f.require("region"), "fluid.region", path);
     const std::string kind = r.choice("kind", "tank", {"tank", "box"});
     if (kind == "box") {
@@ -302,6 +303,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     } else {
       scene.region.kind = engine::FluidRegion::Kind::tank;
       scene.region.fill_height = r.number("fill_height");
+      scene.region.surface_slope = r.number("surface_slope", 0.0);
+      if (r.has("slope_origin")) { scene.region.slope_origin = r.number("slope_origin"); scene.region_slope_origin_set = true; }
+      if (!std::isfinite(scene.region.surface_slope) || std::abs(scene.region.surface_slope) > 1.0)
+        throw InputError(fmt::format("{}: fluid.region.surface_slope = {} must lie in [-1, 1] (a tilt of at most 45 degrees)", path, scene.region.surface_slope));
     }
     r.finish();
     f.finish();

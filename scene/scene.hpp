@@ -36,6 +36,10 @@ struct Scene {
   Eigen::Vector3d gravity = Eigen::Vector3d(0.0, -9.81, 0.0);  // m/s^2 (z ignored in 2D)
   engine::FluidRegion region;
   engine::InitialPressure initial_pressure = engine::InitialPressure::hydrostatic;
+  // The fluid starts moving rigidly with the tank that holds it (what an impulsive start leaves
+  // behind, and exact for a tank in uniform motion); false: at rest.
+  bool initial_velocity_from_tank = true;
+  bool region_slope_origin_set = false;  // else the slope pivots about the walls' centre
   double end_time = 1.0;        // s
   double frame_interval = 0.1;  // s between HDF5 frames
   double probe_interval = 0.01;  // s between probe rows

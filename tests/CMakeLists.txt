@@ -8,6 +8,8 @@ add_executable(slosh_tests
   engine/neighbours_test.cpp
   engine/walls_test.cpp
   engine/hydrostatic_test.cpp
+  engine/motion_test.cpp
+  engine/tank_probes_test.cpp
   geometry/closest_point_test.cpp
   geometry/mesh_check_test.cpp
   scene/scene_test.cpp

@@ -1,0 +1,107 @@
+#include "engine/tank_probes.hpp"
+#include "scene/build.hpp"
+#include "scene/scene.hpp"
+#include "support.hpp"
+
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
+#include <cmath>
+
+using namespace slosh;
+using engine::Vec;
+
+namespace {
+
+// A 2D box tank 0.3 m wide with water 0.2 m deep at l0 = 0.01 m, hydrostatic, at t = 0.
+std::string tank_scene(const std::string& extra = "") {
+  return R"(format = 1
+name = "probe-tank"
+dimension = 2
+[simulation]
+l0 = 0.01
+end_time = 0.1
+[fluid.region]
+kind = "tank"
+fill_height = 0.2
+[[walls]]
+name = "tank"
+shape = "box"
+min = [0.0, 0.0]
+max = [0.3, 0.4]
+)" + extra;
+}
+
+}  // namespace
+
+TEST_CASE("wave gauge reads a flat surface at the fill height, not at the top particle centres", "[probes]") {
+  for (double fill : {0.2, 0.2037}) {
+    const scene::Scene sc = scene::load_scene(test::write_temp("gauge.toml", tank_scene()), {fmt::format("fluid.region.fill_height={}", fill)});
+    const scene::Setup<2> s = scene::build_setup<2>(sc);
+    // The seeded surface lies half a spacing above the top row, wherever fill_height cuts the lattice.
+    double top = 0;
+    for (const auto& p : s.particles.position) top = std::max(top, p.y());
+    const double surface = top + 0.5 * s.model.l0;
+    std::vector<double> scratch;
+    const double h = engine::wave_elevation<2>(s.particles, s.model, Vec<2>(0.15, 0.05), Vec<2>(0.15, 0.35), scratch);
+    INFO("fill " << fill << ": top row " << top << " m, gauge " << 0.05 + h << " m");
+    // The half-density level of the kernel sum sits at the lattice's edge to within 0.1 l0 (a
+    // square lattice's rows against the smooth kernel; measured 0.2 mm at l0 = 1 cm).
+    CHECK(std::abs(0.05 + h - surface) <= 0.1 * s.model.l0);
+    // A gauge above the water reads NaN; one entirely under water reads its whole length.
+    CHECK(std::isnan(engine::wave_elevation<2>(s.particles, s.model, Vec<2>(0.15, 0.3), Vec<2>(0.15, 0.39), scratch)));
+    CHECK(engine::wave_elevation<2>(s.particles, s.model, Vec<2>(0.15, 0.02), Vec<2>(0.15, 0.1), scratch) == Approx(0.08));
+  }
+}
+
+TEST_CASE("wall quadrature covers each wall's area exactly", "[probes]") {
+  // 2D: the 0.3 x 0.4 rectangle's perimeter; 3D: a unit-ish box's surface.
+  const std::vector<double> rect = {0, 0, 0, 0.3, 0, 0, 0.3, 0.4, 0, 0, 0.4, 0};
+  const std::vector<int> segs = {0, 1, 1, 2, 2, 3, 3, 0};
+  double perimeter = 0;
+  for (double a : engine::make_wall_quadrature<2>(rect, segs, 0.007).area) perimeter += a;
+  CHECK(perimeter == Approx(1.4).epsilon(1e-12));
+  const geometry::TriangleMesh box = geometry::make_box(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.5, 0.2, 0.35));
+  std::vector<double> v;
+  std::vector<int> f;
+  for (const auto& p : box.vertices) v.insert(v.end(), {p.x(), p.y(), p.z()});
+  for (const auto& t : box.triangles) f.insert(f.end(), {t[0], t[1], t[2]});
+  const auto q = engine::make_wall_quadrature<3>(v, f, 0.01);
+  double area = 0;
+  for (double a : q.area) area += a;
+  CHECK(area == Approx(2 * (0.5 * 0.2 + 0.5 * 0.35 + 0.2 * 0.35)).epsilon(1e-12));
+  for (std::size_t k = 0; k < q.point.size(); ++k)  // every point lies on the box's surface
+    CHECK(std::min({q.point[k].x(), 0.5 - q.point[k].x(), q.point[k].y(), 0.2 - q.point[k].y(), q.point[k].z(), 0.35 - q.point[k].z()}) < 1e-12);
+}
+
+TEMPLATE_TEST_CASE_SIG("the pressure load on a tank holding hydrostatic water is its weight", "[probes]", ((int D), D), 2, 3) {
+  // At t = 0 the pressure is exactly rho g (h - z): the Neumann extrapolation to the walls is exact,
+  // the floor carries rho g h over its area, the side walls' loads cancel, and the total is the
+  // weight of the seeded water, N rho l0^d g (per metre of depth in 2D).
+  const std::string text = D == 2 ? tank_scene()
+                                   : std::string(R"(format = 1
+name = "probe-tank-3d"
+dimension = 3
+[simulation]
+l0 = 0.02
+end_time = 0.1
+[fluid.region]
+kind = "tank"
+fill_height = 0.2
+[[walls]]
+name = "tank"
+shape = "box"
+min = [0.0, 0.0, 0.0]
+max = [0.3, 0.2, 0.4]
+)");
+  const scene::Scene sc = scene::load_scene(test::write_temp("load.toml", text));
+  scene::Setup<D> s = scene::build_setup<D>(sc);
+  const scene::WallMesh& m = s.meshes[0];
+  const auto quad = engine::make_wall_quadrature<D>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
+  engine::CellGrid<D> grid;
+  const engine::WallLoad load = engine::wall_load<D>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  const double weight = s.particles.size() * 1000.0 * std::pow(s.model.l0, D) * 9.81;
+  INFO("load " << load.force.transpose() << ", weight " << weight);
+  CHECK(load.force[D - 1] == Approx(-weight).epsilon(1e-9));
+  for (int a = 0; a < D - 1; ++a) CHECK(std::abs(load.force[a]) < 1e-9 * weight);
+}
