@@ -20,12 +20,13 @@ find_package(toml11 REQUIRED)
 add_library(slosh_warnings INTERFACE)
 target_compile_options(slosh_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unknown-pragmas)
 
-# Dependency direction: core <- geometry <- engine <- scene, output <- app.
+# Dependency direction: core <- geometry <- engine <- scene, output <- render <- app.
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(engine)
 add_subdirectory(scene)
 add_subdirectory(output)
+add_subdirectory(render)
 add_subdirectory(app)
 
 option(SLOSH_BUILD_TESTS "Build the Catch2 test suite" ON)

@@ -1,0 +1,74 @@
+#pragma once
+// What the command line calls: slosh render, slosh render-bench, and the per-frame hook of
+// slosh run --render. Settings come from the run's scene.toml [render] table, then the command
+// line (which wins), then the defaults (README "Rendering").
+#include "render/render.hpp"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace slosh::render {
+
+// Every field optional: unset ones fall through to the next source.
+struct RenderSettings {
+  std::optional<std::string> mode, field, walls, preset, ride_with;
+  std::optional<std::array<double, 2>> range;
+  std::optional<Vec3> position, target, up;
+  std::optional<double> fov_deg;
+  std::optional<int> width, height;
+  std::optional<bool> draw_time, draw_colorbar;
+};
+
+// The [render] table of a scene file (and its dimension and simulation.l0, for runs whose
+// frames.h5 predates those attributes). Unknown keys and wrong types are InputErrors with
+// file:line. A file without [render] gives empty settings.
+struct SceneRender {
+  RenderSettings settings;
+  int dimension = 0;
+  double l0 = 0.0;
+};
+SceneRender read_scene_render(const std::string& scene_path);
+
+// scene first, then overrides on top; names checked (where says where each came from).
+RenderOptions resolve(const RenderSettings& scene, const RenderSettings& command_line);
+
+struct RenderCommand {
+  std::string run_dir;
+  std::string out_dir;          // default RUN/render (frames) or RUN/compare (footage)
+  std::vector<double> times;    // s; empty = every frame
+  int every = 1;                // every Nth frame (with times empty)
+  RenderSettings settings;      // from the command line
+  bool mp4 = false;             // also RUN/render/frames.mp4 through ffmpeg
+  double fps = 0.0;             // 0 = real time (1 / frame interval)
+  std::string footage_csv;      // compare with footage frames (file,time)
+  std::string mask_rule = "dark:0.5";
+  bool quiet = false;
+};
+// Returns the exit status (0); bad input throws InputError.
+int render_command(const RenderCommand& command);
+
+struct BenchCommand {
+  std::vector<int> particles = {10000, 100000};
+  int repeat = 5;
+  int width = 1280, height = 720;
+};
+int render_bench_command(const BenchCommand& command);
+
+// Renders each frame a run writes, as it writes it, into RUN/render/frame-NNNNNN.png.
+class LiveRenderer {
+ public:
+  // run_dir holds the scene.toml the run copied; walls and poses as output::RunReader reads them.
+  LiveRenderer(const std::string& run_dir, int dimension, double l0, std::vector<output::RunWall> walls);
+  ~LiveRenderer();
+  void write(const output::RunFrame& frame, int index);
+
+ private:
+  std::string out_dir_;
+  RenderOptions options_;
+  RunGeometry geometry_;
+  std::unique_ptr<Renderer> renderer_;  // made with frame 0, whose bounds frame the camera
+};
+
+}  // namespace slosh::render
