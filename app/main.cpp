@@ -1,5 +1,6 @@
 // slosh: sloshing and tank-flow analysis with the enhanced PNU-MPS method and G-StoP walls.
 #include "app/check_mesh.hpp"
+#include "app/render.hpp"
 #include "app/run.hpp"
 #include "core/error.hpp"
 
@@ -37,8 +38,11 @@ int main(int argc, char** argv) {
   cm->add_flag("--json", check.json, "Machine-readable report");
   cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL");
 
+  const auto render_commands = slosh::app::add_render_commands(app);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (const int status = render_commands(); status >= 0) return status;
     if (cm->parsed()) {
       check.options.fill_ratio = fill_ratio;
       check.options.fill_height = fill_height;
