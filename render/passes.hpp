@@ -86,7 +86,7 @@ class SurfacePass {
   // scene_size: the scene's extent (m), which scales absorption so a glass and a tank both read
   // as water.
   void run(const View& view, const SpherePass& spheres, float radius, GLuint scene_color, GLuint scene_depth,
-           const Framebuffer& target, float scene_size);
+           const Framebuffer& target, float scene_size, bool is_2d);
   // The raw (unsmoothed) sphere depth of the last run, R32F; 0 where no fluid.
   GLuint fluid_depth() const { return fluid_depth_.id; }
   const Framebuffer& fluid_framebuffer() const { return fluid_fbo_; }

@@ -278,7 +278,9 @@ Image Renderer::render(const output::RunFrame& frame) {
   } else {
     r.clear(r.scene_fbo);
     r.opaque_walls(view, frame.wall_pose);
-    r.surface.run(view, r.spheres, r.radius, r.scene_colour.id, r.scene_depth.id, r.final_fbo, r.scene_size);
+    // In 2D the discs are drawn 1.6 times wider so that neighbours (l0 apart) overlap into one sheet.
+    const float radius = is_flat ? 1.6f * r.radius : r.radius;
+    r.surface.run(view, r.spheres, radius, r.scene_colour.id, r.scene_depth.id, r.final_fbo, r.scene_size, is_flat);
     r.final_fbo.bind();
     r.overlay_walls(view, frame.wall_pose);
   }

@@ -15,25 +15,29 @@ void main() {
 }
 )";
 
-// One direction of a separable bilateral filter on eye depth. The spatial half-width is two
+// One direction of a separable bilateral filter on eye depth. The spatial half-width is three
 // particle radii on screen at the pixel's depth (capped), the range term keeps depth jumps of
-// more than a few radii (one sheet in front of another) apart; empty pixels stay empty.
+// more than a few radii (one sheet in front of another) apart; empty pixels stay empty. With
+// u_range_weight = 0 it is a plain Gaussian (used on the thickness).
 constexpr const char* kSmooth = R"(#version 330 core
 uniform sampler2D u_depth;
+uniform sampler2D u_eye_depth;  // for the filter width when smoothing the thickness
 uniform ivec2 u_step;
 uniform float u_radius;
 uniform float u_pixels_per_metre;
 uniform int u_max_half_width;
+uniform float u_range_weight;
 out float o_depth;
 void main() {
   ivec2 size = textureSize(u_depth, 0);
   ivec2 px = ivec2(gl_FragCoord.xy);
   float z = texelFetch(u_depth, px, 0).r;
   if (z <= 0.0) { o_depth = 0.0; return; }
-  float half_width = 2.0 * u_radius * u_pixels_per_metre / z;
+  if (u_range_weight == 0.0) z = texelFetch(u_eye_depth, px, 0).r;
+  float half_width = 3.0 * u_radius * u_pixels_per_metre / max(z, 1e-6);
   int taps = int(clamp(half_width, 1.0, float(u_max_half_width)));
   float inv_spatial = 1.0 / max(0.5 * float(taps), 0.5);
-  float inv_range = 1.0 / (2.0 * u_radius);
+  float inv_range = u_range_weight / (2.0 * u_radius);
   float sum = 0.0, weights = 0.0;
   for (int i = -taps; i <= taps; ++i) {
     ivec2 q = clamp(px + i * u_step, ivec2(0), size - 1);
@@ -60,6 +64,7 @@ uniform vec3 u_light;
 uniform vec3 u_world_up;
 uniform vec3 u_absorption;     // 1/m
 uniform float u_refraction;    // px of shift per metre of thickness
+uniform float u_thickness_scale;
 out vec4 o_colour;
 ivec2 size;
 vec3 eye_position(ivec2 px, float z) {
@@ -95,12 +100,13 @@ void main() {
   n = length(n) > 1e-12 ? normalize(n) : vec3(0.0, 0.0, 1.0);
   if (n.z < 0.0) n = -n;
   vec3 v = -normalize(p);
-  float thickness = texelFetch(u_thickness, px, 0).r;
+  float thickness = u_thickness_scale * texelFetch(u_thickness, px, 0).r;
   // What lies behind, shifted by the surface's slope, attenuated through the liquid.
   ivec2 shifted = clamp(px + ivec2(n.xy * min(thickness * u_refraction, 40.0)), ivec2(0), size - 1);
   vec3 behind = texelFetch(u_scene_colour, shifted, 0).rgb;
   vec3 transmitted = exp(-u_absorption * thickness);
-  vec3 deep = vec3(0.03, 0.22, 0.40);
+  // Light scattered inside the liquid, lit from the light's side, so the faces read apart.
+  vec3 deep = vec3(0.03, 0.22, 0.40) * (0.55 + 0.45 * max(dot(n, u_light), 0.0));
   vec3 water = behind * transmitted + deep * (1.0 - transmitted);
   // Schlick's Fresnel term (water, F0 = 0.02) on a sky gradient, and a sun highlight.
   float fresnel = 0.02 + 0.98 * pow(1.0 - max(dot(n, v), 0.0), 5.0);
@@ -146,7 +152,7 @@ void SurfacePass::render_fluid_depth(const View& view, const SpherePass& spheres
 }
 
 void SurfacePass::run(const View& view, const SpherePass& spheres, float radius, GLuint scene_color, GLuint scene_depth,
-                      const Framebuffer& target, float scene_size) {
+                      const Framebuffer& target, float scene_size, bool is_2d) {
   render_fluid_depth(view, spheres, radius);
 
   // Thickness: every sphere's chord along the eye ray, summed.
@@ -158,23 +164,35 @@ void SurfacePass::run(const View& view, const SpherePass& spheres, float radius,
   spheres.draw_thickness(view, radius);
   glDisable(GL_BLEND);
 
-  // Smoothing: x then y, twice.
+  // Smoothing: depth x then y, twice; the thickness once, without the range term.
   smooth_.use();
   smooth_.set("u_depth", 0);
+  smooth_.set("u_eye_depth", 1);
   smooth_.set("u_radius", radius);
   smooth_.set("u_pixels_per_metre", view.pixels_per_metre);
-  smooth_.set("u_max_half_width", 8);
+  smooth_.set("u_max_half_width", 16);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, fluid_depth_.id);
   glActiveTexture(GL_TEXTURE0);
   glBindVertexArray(empty_vao_);
-  GLuint source = fluid_depth_.id;
-  for (int pass = 0; pass < 4; ++pass) {
-    const Framebuffer& out = (pass % 2 == 0) ? smooth_a_fbo_ : smooth_b_fbo_;
-    out.bind();
-    glUniform2i(smooth_.location("u_step"), pass % 2 == 0 ? 1 : 0, pass % 2 == 0 ? 0 : 1);
-    glBindTexture(GL_TEXTURE_2D, source);
+  auto filter = [&](GLuint from, const Framebuffer& to, int dx, int dy) {
+    to.bind();
+    glUniform2i(smooth_.location("u_step"), dx, dy);
+    glBindTexture(GL_TEXTURE_2D, from);
     glDrawArrays(GL_TRIANGLES, 0, 3);
-    source = (pass % 2 == 0) ? smooth_a_.id : smooth_b_.id;
-  }
+  };
+  smooth_.set("u_range_weight", 0.0f);
+  filter(thickness_.id, smooth_a_fbo_, 1, 0);
+  filter(smooth_a_.id, thickness_fbo_, 0, 1);
+  smooth_.set("u_range_weight", 1.0f);
+  filter(fluid_depth_.id, smooth_a_fbo_, 1, 0);
+  filter(smooth_a_.id, smooth_b_fbo_, 0, 1);
+  filter(smooth_b_.id, smooth_a_fbo_, 1, 0);
+  filter(smooth_a_.id, smooth_b_fbo_, 0, 1);
+  const GLuint source = smooth_b_.id;
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glActiveTexture(GL_TEXTURE0);
 
   // Composite over the scene into the target, writing the surface's depth.
   target.bind();
@@ -192,11 +210,14 @@ void SurfacePass::run(const View& view, const SpherePass& spheres, float radius,
   composite_.set("u_light", view.light);
   composite_.set("u_world_up", view.world_up);
   // Absorption per metre scaled to the scene: a third of its size through the liquid passes
-  // about a quarter of the red, three fifths of the green and three quarters of the blue.
+  // about 3 % of the red, a quarter of the green and two fifths of the blue.
   const float s = 1.0f / std::max(scene_size, 1e-6f);
-  composite_.set("u_absorption", Eigen::Vector3f(4.0f * s, 1.6f * s, 0.9f * s));
+  composite_.set("u_absorption", Eigen::Vector3f(10.0f * s, 4.0f * s, 2.5f * s));
   // Refraction shifts what lies behind by up to 3 % of the image height per scene size of liquid.
   composite_.set("u_refraction", 0.03f * float(height_) * s);
+  // A 2D run's discs are one particle thick; its liquid is shown as a slab of a third of the
+  // scene's size, as if the tank had that depth.
+  composite_.set("u_thickness_scale", is_2d ? 0.33f * scene_size / (2.0f * radius) : 1.0f);
   const GLuint textures[4] = {scene_color, scene_depth, source, thickness_.id};
   for (int t = 0; t < 4; ++t) {
     glActiveTexture(GL_TEXTURE0 + t);

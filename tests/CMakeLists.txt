@@ -11,9 +11,14 @@ add_executable(slosh_tests
   geometry/closest_point_test.cpp
   geometry/mesh_check_test.cpp
   scene/scene_test.cpp
+  render/render_test.cpp
+  render/compare_test.cpp
+  render/run_reader_test.cpp
+  render/run_fixture.cpp
   support.cpp
 )
-target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine Catch2::Catch2)
+# The render tests' fixture writes the walls of synthetic run folders with HDF5 directly.
+target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine slosh_render Catch2::Catch2 hdf5::hdf5)
 target_include_directories(slosh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slosh_tests PRIVATE SLOSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME unit COMMAND slosh_tests "~[slow]")

@@ -1,0 +1,112 @@
+// The read side of the run folder: walls, poses, dimension and l0 when stored; particles only
+// for older runs; clear errors for damaged files.
+#include "render/commands.hpp"
+#include "render/run_fixture.hpp"
+#include "support.hpp"
+
+#include "core/error.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace slosh;
+
+namespace {
+output::Frame small_frame(double t, int n) {
+  output::Frame f;
+  f.time = t;
+  for (int i = 0; i < n; ++i) {
+    f.position.insert(f.position.end(), {0.1 * i, 0.2, 0.3});
+    f.velocity.insert(f.velocity.end(), {1.0, 0.0, 0.0});
+    f.pressure.push_back(10.0 * i);
+    f.type.push_back(0);
+    f.free_surface.push_back(i == 0);
+  }
+  return f;
+}
+}  // namespace
+
+TEST_CASE("A run folder gives back its walls, poses, dimension and l0", "[render]") {
+  test::SyntheticRun run;
+  run.frames = {small_frame(0.0, 4), small_frame(0.1, 4)};
+  run.walls = {test::box_wall(0, 0, 0, 1, 1, 1)};
+  run.wall_poses = {{1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5, 0, 0}};
+  const std::string dir = test::write_run(test::temp_dir() + "/run-walls", run);
+  const output::RunReader reader(dir + "/frames.h5");
+  CHECK(reader.dimension() == 3);
+  CHECK(reader.l0() == 0.02);
+  REQUIRE(reader.walls().size() == 1);
+  CHECK(reader.walls()[0].name == "tank");
+  CHECK(reader.walls()[0].is_closed);
+  CHECK(reader.walls()[0].faces.size() == 36);
+  CHECK(reader.walls()[0].face_size == 3);
+  REQUIRE(reader.frame_count() == 2);
+  CHECK(reader.times()[1] == 0.1);
+  const output::RunFrame f = reader.read_frame(1);
+  CHECK(f.particles.pressure == std::vector<double>{0, 10, 20, 30});
+  REQUIRE(f.wall_pose.size() == 12);
+  CHECK(f.wall_pose[9] == 0.5);
+}
+
+TEST_CASE("A run from before walls were stored reads as particles only", "[render]") {
+  test::SyntheticRun run;
+  run.frames = {small_frame(0.0, 3)};
+  run.write_attributes = false;
+  const std::string dir = test::write_run(test::temp_dir() + "/run-old", run);
+  const output::RunReader reader(dir + "/frames.h5");
+  CHECK(reader.walls().empty());
+  CHECK(reader.dimension() == 0);
+  CHECK(reader.l0() == 0.0);
+  CHECK(reader.read_frame(0).wall_pose.empty());
+  const render::SceneRender scene = render::read_scene_render(dir + "/scene.toml");
+  CHECK(scene.l0 == 0.02);
+  CHECK(scene.dimension == 3);
+}
+
+TEST_CASE("A missing, truncated or incomplete frames.h5 is an input error naming the file", "[render]") {
+  CHECK_THROWS_WITH(output::RunReader(test::temp_dir() + "/nowhere/frames.h5"), Catch::Contains("nowhere/frames.h5") && Catch::Contains("not found"));
+  test::SyntheticRun run;
+  run.frames = {small_frame(0.0, 50), small_frame(0.1, 50)};
+  const std::string dir = test::write_run(test::temp_dir() + "/run-cut", run);
+  const std::string h5 = dir + "/frames.h5";
+  std::filesystem::resize_file(h5, std::filesystem::file_size(h5) / 2);
+  CHECK_THROWS_WITH(output::RunReader(h5), Catch::Contains("frames.h5") && Catch::Contains("truncated"));
+}
+
+TEST_CASE("The scene's [render] table is read strictly and the command line wins", "[render]") {
+  const std::string path = test::write_temp("render-scene.toml", R"(dimension = 3
+[simulation]
+l0 = 0.01
+[render]
+mode = "surface"
+field = "speed"
+range = [0.0, 2.0]
+walls = "edges"
+width = 640
+height = 480
+[render.camera]
+preset = "side"
+position = [1.0, 2.0, 3.0]
+fov_deg = 30.0
+ride_with = "tank"
+)");
+  const render::SceneRender scene = render::read_scene_render(path);
+  render::RenderSettings cli;
+  cli.field = "pressure";
+  cli.width = 800;
+  const render::RenderOptions o = render::resolve(scene.settings, cli);
+  CHECK(o.mode == render::Mode::surface);
+  CHECK(o.field == render::Field::pressure);
+  CHECK(o.walls == render::WallStyle::edges);
+  CHECK(o.width == 800);
+  CHECK(o.height == 480);
+  CHECK(o.camera.preset == "side");
+  CHECK(o.camera.position == render::Vec3{1.0, 2.0, 3.0});
+  CHECK(o.camera.fov_deg == 30.0);
+  CHECK(o.camera.ride_with_tank);
+  const std::string bad = test::write_temp("render-bad.toml", "[render]\nmode = \"spheres\"\nzoom = 2\n");
+  CHECK_THROWS_WITH(render::read_scene_render(bad), Catch::Contains("render-bad.toml:3") && Catch::Contains("render.zoom"));
+  const std::string bad_field = test::write_temp("render-field.toml", "[render]\nfield = \"vorticity\"\n");
+  CHECK_THROWS_WITH(render::read_scene_render(bad_field), Catch::Contains("render-field.toml:2") && Catch::Contains("vorticity"));
+}
