@@ -50,6 +50,7 @@ std::function<int()> add_render_commands(CLI::App& app) {
   b->add_option("--repeat", s->bench.repeat, "Timed frames per case (median reported)")->check(CLI::PositiveNumber)->capture_default_str();
   b->add_option("--width", s->bench.width, "Image width (px)")->check(CLI::Range(1, 8192))->capture_default_str();
   b->add_option("--height", s->bench.height, "Image height (px)")->check(CLI::Range(1, 8192))->capture_default_str();
+  b->add_option("--out,-o", s->bench.out_dir, "Also write each case's image into this folder");
 
   return [s, r, b]() -> int {
     if (b->parsed()) return render::render_bench_command(s->bench);

@@ -88,7 +88,7 @@ std::vector<int> select_frames(const std::vector<double>& run_times, const std::
     for (int k = 1; k < n; ++k)
       if (std::abs(run_times[k] - t) < std::abs(run_times[best] - t)) best = k;
     if (std::abs(run_times[best] - t) > 0.5 * interval + 1e-9)
-      throw InputError(fmt::format("--times: no frame near t = {} s (the run has {} frames, t = {} .. {} s every {:.4g} s)", t, n,
+      throw InputError(fmt::format("--times: no frame near t = {} s (the run has {} frames, t = {:.4g} .. {:.4g} s every {:.4g} s)", t, n,
                                    run_times.front(), run_times.back(), interval));
     if (std::find(frames.begin(), frames.end(), best) == frames.end()) frames.push_back(best);
   }
@@ -159,12 +159,8 @@ int nearest_frame(const std::vector<double>& times, double t) {
   return best;
 }
 
-int compare_command(const RenderCommand& cmd, const output::RunReader& reader, const RunGeometry& geometry, RenderOptions options) {
-  const std::vector<FootageFrame> footage = read_footage_csv(cmd.footage_csv);
-  const MaskRule rule = parse_mask_rule(cmd.mask_rule);
-  // Every footage frame is read once before anything is written: a bad one stops the command
-  // with nothing half-made.
-  for (const auto& f : footage) read_image(f.file);
+int compare_command(const RenderCommand& cmd, const output::RunReader& reader, const RunGeometry& geometry, RenderOptions options,
+                    const std::vector<FootageFrame>& footage, const MaskRule& rule) {
   const std::string out_dir = cmd.out_dir.empty() ? (fs::path(cmd.run_dir) / "compare").string() : cmd.out_dir;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -227,7 +223,17 @@ int render_command(const RenderCommand& cmd) {
   const output::RunReader reader((fs::path(cmd.run_dir) / "frames.h5").string());
   const SceneRender scene = read_scene_render((fs::path(cmd.run_dir) / "scene.toml").string());
   RenderOptions options = resolve(scene.settings, cmd.settings);
-  if (!cmd.footage_csv.empty()) parse_mask_rule(cmd.mask_rule);
+  // Everything that can fail on input fails here, before anything is written.
+  std::vector<FootageFrame> footage;
+  MaskRule rule;
+  std::vector<int> frames;
+  if (!cmd.footage_csv.empty()) {
+    rule = parse_mask_rule(cmd.mask_rule);
+    footage = read_footage_csv(cmd.footage_csv);
+    for (const auto& f : footage) read_image(f.file);  // each footage frame is read once up front
+  } else {
+    frames = select_frames(reader.times(), cmd.times, cmd.every);
+  }
   std::string ffmpeg;
   if (cmd.mp4) {
     ffmpeg = find_on_path("ffmpeg");
@@ -235,9 +241,8 @@ int render_command(const RenderCommand& cmd) {
       throw InputError("--mp4: ffmpeg is not on PATH: install it (apt-get install ffmpeg) or leave --mp4 out and join the PNG frames later");
   }
   const RunGeometry geometry = run_geometry(reader, scene, reader.read_frame(0), cmd.quiet);
-  if (!cmd.footage_csv.empty()) return compare_command(cmd, reader, geometry, options);
+  if (!cmd.footage_csv.empty()) return compare_command(cmd, reader, geometry, options, footage, rule);
 
-  const std::vector<int> frames = select_frames(reader.times(), cmd.times, cmd.every);
   if (!options.range) options.range = data_range(reader, frames, options.field);
   const std::string out_dir = cmd.out_dir.empty() ? (fs::path(cmd.run_dir) / "render").string() : cmd.out_dir;
   Renderer renderer(geometry, options);
@@ -340,6 +345,10 @@ int render_bench_command(const BenchCommand& cmd) {
       const double png_seconds = png_clock.seconds();
       std::error_code ec;
       fs::remove(png, ec);
+      if (!cmd.out_dir.empty()) {
+        fs::create_directories(cmd.out_dir, ec);
+        write_png((fs::path(cmd.out_dir) / fmt::format("bench-{}-{}.png", n, mode == Mode::spheres ? "spheres" : "surface")).string(), image);
+      }
       std::vector<double> sorted = seconds;
       std::sort(sorted.begin(), sorted.end());
       std::printf("%10zu  %-8s  %9.3f  %9.3f  %9.3f  %8.3f\n", frame.particles.type.size(), mode == Mode::spheres ? "spheres" : "surface",

@@ -53,6 +53,7 @@ struct BenchCommand {
   std::vector<int> particles = {10000, 100000};
   int repeat = 5;
   int width = 1280, height = 720;
+  std::string out_dir;  // when set, each case's last image is written there (bench-N-MODE.png)
 };
 int render_bench_command(const BenchCommand& command);
 
