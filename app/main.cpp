@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   run->add_option("--set,-s", overrides, "Override a scene value, KEY=VALUE in TOML syntax (repeatable), e.g. --set simulation.l0=0.005");
   run->add_option("--threads,-j", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::PositiveNumber);
   run->add_flag("--quiet,-q", quiet, "No progress line");
+  bool render_frames = false;
+  run->add_flag("--render", render_frames, "Also render each frame to RUN/render/frame-NNNNNN.png (the scene's [render] settings)");
   run->add_flag("--trace", trace, "One line per step on stderr (dt, free-surface count, PPE iterations, collisions, guard)");
 
   slosh::app::CheckMeshFlags check;
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     flags.out_dir = out_dir.empty() ? (std::filesystem::path("runs") / scene.name).string() : out_dir;
     flags.quiet = quiet;
     flags.trace = trace;
+    flags.render = render_frames;
     return slosh::app::run_scene(scene, flags);
   } catch (const slosh::InputError& e) {
     std::fprintf(stderr, "slosh: %s\n", e.what());

@@ -6,6 +6,7 @@
 #include "engine/probes.hpp"
 #include "engine/simulation.hpp"
 #include "output/frame_writer.hpp"
+#include "render/commands.hpp"
 #include "scene/build.hpp"
 
 #include <unistd.h>
@@ -80,6 +81,12 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     s << scene.source_text;
   }
   output::FrameWriter frames(flags.out_dir);
+  std::unique_ptr<render::LiveRenderer> live = flags.render ? std::make_unique<render::LiveRenderer>(flags.out_dir) : nullptr;
+  auto write_frame = [&] {
+    const output::Frame f = make_frame(sim);
+    frames.write(f);
+    if (live) live->write(f, frames.frames_written() - 1);
+  };
   std::vector<std::string> columns;
   for (const auto& p : scene.probes) columns.push_back(p.name);
   output::ProbeWriter probes((fs::path(flags.out_dir) / "probes.csv").string(), columns);
@@ -99,7 +106,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   double output_seconds = 0.0;
   {
     ScopedTimer t(output_seconds);
-    frames.write(make_frame(sim));
+    write_frame();
     sample();
   }
   double next_frame = scene.frame_interval, next_probe = scene.probe_interval;
@@ -143,7 +150,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
         while (next_probe <= sim.time() + kTimeSlack) next_probe += scene.probe_interval;
       }
       if (sim.time() >= next_frame - kTimeSlack) {
-        frames.write(make_frame(sim));
+        write_frame();
         while (next_frame <= sim.time() + kTimeSlack) next_frame += scene.frame_interval;
       }
     }
@@ -160,7 +167,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   const bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
   if (!completed && frames.frames_written() > 0) {
     ScopedTimer t(output_seconds);
-    frames.write(make_frame(sim));  // the last state, good or bad, for inspection
+    write_frame();  // the last state, good or bad, for inspection
   }
   const double wall_time = wall.seconds();
   if (!flags.quiet && tty) std::fprintf(stderr, "\n");

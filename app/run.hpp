@@ -9,6 +9,7 @@ struct RunFlags {
   std::string out_dir;
   bool quiet = false;
   bool trace = false;  // one line per step on stderr
+  bool render = false;  // also RUN/render/frame-NNNNNN.png per frame (render/, README "Rendering")
 };
 
 // Runs a scene to its end time, writing the run folder. Returns the exit status:

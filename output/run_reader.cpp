@@ -37,7 +37,11 @@ class Handle {
   Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, -1)), close_(other.close_) {}
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
-  Handle& operator=(Handle&&) = delete;
+  Handle& operator=(Handle&& other) noexcept {
+    std::swap(id_, other.id_);
+    std::swap(close_, other.close_);
+    return *this;
+  }
   hid_t get() const { return id_; }
   bool ok() const { return id_ >= 0; }
 
@@ -56,6 +60,9 @@ Handle open_file(const std::string& path) {
   // A running slosh holds frames.h5 open for writing; without this the lock refuses every reader.
   H5Pset_file_locking(fapl.get(), false, true);
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  // The same process may hold the file open for writing (slosh run --render); HDF5 then shares
+  // that open file, and insists on the writer's locking setting.
+  if (!file.ok()) file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok())
     throw InputError(fmt::format("{}: cannot be opened as HDF5 (truncated, damaged or not an HDF5 file); "
                                  "re-run the simulation or point at a complete run folder", path));
@@ -212,6 +219,14 @@ RunFrame RunReader::read_frame(int k) const {
       throw InputError(fmt::format("{}: wall_pose has {} rows but the run has {} walls", where, m, walls_.size()));
   }
   return out;
+}
+
+std::vector<double> RunReader::wall_pose(const std::string& path, int k) {
+  QuietErrors quiet;
+  Handle file = open_file(path);
+  const std::string name = frame_group(k) + "/wall_pose";
+  if (!exists(file.get(), name)) return {};
+  return read_dataset<double>(file.get(), name, H5T_NATIVE_DOUBLE, 12, fmt::format("{}: frame {}", path, k), nullptr);
 }
 
 std::vector<double> RunReader::read_field(int k, const std::string& name) const {

@@ -42,6 +42,8 @@ class RunReader {
   RunFrame read_frame(int k) const;
   // One per-particle field of frame k as doubles (position and velocity flattened N x 3).
   std::vector<double> read_field(int k, const std::string& name) const;
+  // Frame k's wall poses alone (W x 12), empty when absent; for a writer's own process.
+  static std::vector<double> wall_pose(const std::string& path, int k);
 
  private:
   std::string path_;

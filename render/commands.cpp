@@ -359,13 +359,9 @@ int render_bench_command(const BenchCommand& cmd) {
   return 0;
 }
 
-LiveRenderer::LiveRenderer(const std::string& run_dir, int dimension, double l0, std::vector<output::RunWall> walls)
-    : out_dir_((fs::path(run_dir) / "render").string()) {
-  const SceneRender scene = read_scene_render((fs::path(run_dir) / "scene.toml").string());
-  options_ = resolve(scene.settings, {});
-  geometry_.dimension = dimension;
-  geometry_.l0 = l0;
-  geometry_.walls = std::move(walls);
+LiveRenderer::LiveRenderer(const std::string& run_dir)
+    : run_dir_(run_dir), out_dir_((fs::path(run_dir) / "render").string()) {
+  options_ = resolve(read_scene_render((fs::path(run_dir) / "scene.toml").string()).settings, {});
   std::error_code ec;
   fs::create_directories(out_dir_, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", out_dir_, ec.message()));
@@ -373,12 +369,15 @@ LiveRenderer::LiveRenderer(const std::string& run_dir, int dimension, double l0,
 
 LiveRenderer::~LiveRenderer() = default;
 
-void LiveRenderer::write(const output::RunFrame& frame, int index) {
+void LiveRenderer::write(const output::Frame& particles, int index) {
+  const std::string h5 = (fs::path(run_dir_) / "frames.h5").string();
+  output::RunFrame frame{particles, output::RunReader::wall_pose(h5, index)};
   if (!renderer_) {
-    // The first frame frames the camera and, unless the scene fixes it, the colour range.
-    set_bounds(geometry_, frame);
-    if (!options_.range) options_.range = quantile_range(field_values(options_.field, frame.particles));
-    renderer_ = std::make_unique<Renderer>(geometry_, options_);
+    const output::RunReader reader(h5);
+    const SceneRender scene = read_scene_render((fs::path(run_dir_) / "scene.toml").string());
+    const RunGeometry geometry = run_geometry(reader, scene, frame, true);
+    if (!options_.range) options_.range = quantile_range(field_values(options_.field, particles));
+    renderer_ = std::make_unique<Renderer>(geometry, options_);
   }
   write_png((fs::path(out_dir_) / frame_file(index)).string(), renderer_->render(frame));
 }

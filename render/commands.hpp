@@ -57,19 +57,23 @@ struct BenchCommand {
 };
 int render_bench_command(const BenchCommand& command);
 
-// Renders each frame a run writes, as it writes it, into RUN/render/frame-NNNNNN.png.
+// Renders each frame a run writes, as it writes it, into RUN/render/frame-NNNNNN.png, with the
+// scene's [render] settings. Walls, dimension and l0 come from the run's frames.h5 (or its
+// scene.toml), read when the first frame arrives; the camera frames frame 0, and the colour
+// range is the scene's or frame 0's.
 class LiveRenderer {
  public:
-  // run_dir holds the scene.toml the run copied; walls and poses as output::RunReader reads them.
-  LiveRenderer(const std::string& run_dir, int dimension, double l0, std::vector<output::RunWall> walls);
+  explicit LiveRenderer(const std::string& run_dir);
   ~LiveRenderer();
-  void write(const output::RunFrame& frame, int index);
+  LiveRenderer(const LiveRenderer&) = delete;
+  LiveRenderer& operator=(const LiveRenderer&) = delete;
+  // frame: the particles just written as frame index of RUN/frames.h5.
+  void write(const output::Frame& frame, int index);
 
  private:
-  std::string out_dir_;
+  std::string run_dir_, out_dir_;
   RenderOptions options_;
-  RunGeometry geometry_;
-  std::unique_ptr<Renderer> renderer_;  // made with frame 0, whose bounds frame the camera
+  std::unique_ptr<Renderer> renderer_;
 };
 
 }  // namespace slosh::render

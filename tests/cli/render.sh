@@ -44,6 +44,11 @@ chmod +x "$work/bin/ffmpeg"
 PATH="$work/bin:$PATH" "$slosh" render "$work/run" -q --mp4 --out "$work/mp4"
 check "--mp4 with ffmpeg writes frames.mp4" '[ -s "$work/mp4/frames.mp4" ] && [ ! -e "$work/mp4/frames.ffconcat" ]'
 
+# slosh run --render writes the frames while simulating.
+"$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/live" -q --render \
+  --set simulation.l0=0.04 --set simulation.end_time=0.03 --set output.frame_interval=0.02
+check "run --render writes one PNG per frame" '[ -s "$work/live/render/frame-000000.png" ] && [ -s "$work/live/render/frame-000001.png" ]'
+
 # The benchmark runs (tiny).
 out=$("$slosh" render-bench --particles 500 --repeat 1 --width 64 --height 36)
 check "render-bench prints both modes" 'grep -q spheres <<<"$out" && grep -q surface <<<"$out"'
