@@ -11,6 +11,7 @@ packages=(
   libhdf5-dev              # frame output
   libosmesa6-dev           # off-screen OpenGL for frames
   libpng-dev               # PNG frames
+  libjpeg62-turbo-dev      # JPEG footage frames (slosh render --footage)
   catch2                   # Catch2 v2 unit tests
   libcli11-dev             # command line
   libtoml11-dev            # scene files
