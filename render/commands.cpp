@@ -371,7 +371,7 @@ LiveRenderer::~LiveRenderer() = default;
 
 void LiveRenderer::write(const output::Frame& particles, int index) {
   const std::string h5 = (fs::path(run_dir_) / "frames.h5").string();
-  output::RunFrame frame{particles, output::RunReader::wall_pose(h5, index)};
+  output::RunFrame frame{particles, particles.wall_pose.empty() ? output::RunReader::wall_pose(h5, index) : particles.wall_pose};
   if (!renderer_) {
     const output::RunReader reader(h5);
     const SceneRender scene = read_scene_render((fs::path(run_dir_) / "scene.toml").string());

@@ -17,8 +17,7 @@ add_executable(slosh_tests
   render/run_fixture.cpp
   support.cpp
 )
-# The render tests' fixture writes the walls of synthetic run folders with HDF5 directly.
-target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine slosh_render Catch2::Catch2 hdf5::hdf5)
+target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine slosh_render Catch2::Catch2)
 target_include_directories(slosh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slosh_tests PRIVATE SLOSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME unit COMMAND slosh_tests "~[slow]")

@@ -1,7 +1,6 @@
 #pragma once
-// Synthetic run folders for the render tests: particles through output::FrameWriter, then the
-// root attributes, walls and per-frame wall poses of the run-folder contract added with HDF5
-// directly (as a run written by a slosh that stores them would have them).
+// Synthetic run folders for the render tests, written by output::FrameWriter (header with the
+// walls, frames with their poses), so that the tests also hold the reader to the writer.
 #include "output/frame_writer.hpp"
 #include "output/run_reader.hpp"
 
