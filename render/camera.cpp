@@ -78,10 +78,10 @@ Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, in
 
   // Fit: every corner c of the bounds, at lateral offsets (x, y) and depth z beyond the centre,
   // must satisfy |x| <= (d + z) tan(fov_x / 2) and |y| <= (d + z) tan(fov_y / 2).
-  // Margins: 10 % vertically, 30 % horizontally, which keeps the content clear of the time stamp
+  // Margins: 10 % vertically, 50 % horizontally, which keeps the content clear of the time stamp
   // (top left) and the colour bar (right).
   const double ty = std::tan(0.5 * options.fov_deg * std::numbers::pi / 180.0) / 1.10;
-  const double tx = std::tan(0.5 * options.fov_deg * std::numbers::pi / 180.0) * double(width) / double(height) / 1.30;
+  const double tx = std::tan(0.5 * options.fov_deg * std::numbers::pi / 180.0) * double(width) / double(height) / 1.50;
   const Eigen::Vector3d right = dir.cross(up).normalized(), true_up = right.cross(dir);
   double distance = 0.0;
   for (int k = 0; k < 8; ++k) {

@@ -26,7 +26,7 @@ struct Camera {
 };
 
 // The camera for one frame. Given position/target/up replace the preset's; the preset's distance
-// fits the bounds (with margins of 10 % vertically and 30 % horizontally); near and far enclose the bounds.
+// fits the bounds (with margins of 10 % vertically and 50 % horizontally); near and far enclose the bounds.
 // pose: wall 0's 12 numbers (R row-major, t) when riding with the tank, else nullptr.
 Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, int width, int height, const double* pose);
 
