@@ -1,6 +1,8 @@
 // slosh: sloshing and tank-flow analysis with the enhanced PNU-MPS method and G-StoP walls.
 #include "app/check_mesh.hpp"
+#include "app/render.hpp"
 #include "app/run.hpp"
+#include "render/commands.hpp"
 #include "core/error.hpp"
 
 #include <CLI/CLI.hpp>
@@ -23,6 +25,8 @@ int main(int argc, char** argv) {
   run->add_option("--set,-s", overrides, "Override a scene value, KEY=VALUE in TOML syntax (repeatable), e.g. --set simulation.l0=0.005");
   run->add_option("--threads,-j", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::PositiveNumber);
   run->add_flag("--quiet,-q", quiet, "No progress line");
+  bool render_frames = false;
+  run->add_flag("--render", render_frames, "Also render each frame to RUN/render/frame-NNNNNN.png (the scene's [render] settings)");
   run->add_flag("--trace", trace, "One line per step on stderr (dt, free-surface count, PPE iterations, collisions, guard)");
 
   slosh::app::CheckMeshFlags check;
@@ -37,8 +41,11 @@ int main(int argc, char** argv) {
   cm->add_flag("--json", check.json, "Machine-readable report");
   cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL");
 
+  const auto render_commands = slosh::app::add_render_commands(app);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (const int status = render_commands(); status >= 0) return status;
     if (cm->parsed()) {
       check.options.fill_ratio = fill_ratio;
       check.options.fill_height = fill_height;
@@ -46,10 +53,12 @@ int main(int argc, char** argv) {
     }
     if (threads > 0) omp_set_num_threads(threads);
     const slosh::scene::Scene scene = slosh::scene::load_scene(scene_path, overrides);
+    slosh::render::read_scene_render(scene_path);  // a bad [render] table fails now, not after the run
     slosh::app::RunFlags flags;
     flags.out_dir = out_dir.empty() ? (std::filesystem::path("runs") / scene.name).string() : out_dir;
     flags.quiet = quiet;
     flags.trace = trace;
+    flags.render = render_frames;
     return slosh::app::run_scene(scene, flags);
   } catch (const slosh::InputError& e) {
     std::fprintf(stderr, "slosh: %s\n", e.what());

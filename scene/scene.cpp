@@ -466,6 +466,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       ++k;
     }
   }
+  // [render]: the renderer's camera and style (README.md, "Rendering"); render/settings.cpp checks
+  // its keys, and `slosh run` calls that check before it starts.
+  if (top.has("render")) top.raw("render");
   top.finish();
   try {
     engine::validate(scene.model, scene.fluid);
