@@ -32,6 +32,35 @@ def read_probe(path, name="bottom_centre"):
     return t, p
 
 
+def settled_state(run_dir, dimension):
+    """The last frames' bulk pressure gradient and surface level: whether the error left is the l0/2
+    offset of the surface condition (P = 0 at the surface particles) or a fault in the bulk.
+    Returns (dP/dz over rho g, least-squares over the middle of the tank; mean height of the surface
+    particles away from the walls), averaged over the last 6 frames; None without h5py."""
+    try:
+        import h5py
+        import numpy as np
+    except ImportError:
+        return None
+    with h5py.File(os.path.join(run_dir, "frames.h5"), "r") as f:
+        keys = sorted(f["frames"].keys())[-6:]
+        slopes, levels = [], []
+        for k in keys:
+            g = f["frames"][k]
+            x = g["position"][:]
+            p = g["pressure"][:]
+            surf = g["free_surface"][:].astype(bool)
+            z = x[:, dimension - 1]
+            lateral = (x[:, 0] > 0.1) & (x[:, 0] < 0.5)
+            if dimension == 3:
+                lateral &= (x[:, 1] > 0.1) & (x[:, 1] < 0.5)
+            bulk = lateral & (z > 0.05) & (z < 0.3) & ~surf
+            a = np.vstack([z[bulk], np.ones(bulk.sum())]).T
+            slopes.append(-np.linalg.lstsq(a, p[bulk], rcond=None)[0][0] / (RHO * G))
+            levels.append(float(np.mean(z[lateral & surf & (z > 0.2)])))
+    return float(np.mean(slopes)), float(np.mean(levels))
+
+
 def evaluate(run_dir, end_time):
     t, p = read_probe(os.path.join(run_dir, "probes.csv"))
     final = [v for s, v in zip(t, p) if end_time - 0.5 <= s <= end_time + 1e-6]
@@ -68,6 +97,7 @@ def main():
         with open(os.path.join(run_dir, "summary.json")) as f:
             s = json.load(f)
         mean_final, err_final, err_max, t, p = evaluate(run_dir, end)
+        settled = settled_state(run_dir, s["dimension"])
         ph = s["phase_seconds"]
         step_total = sum(v for k, v in ph.items() if k != "output")
         split = {k: ph[k] / step_total for k in ph if k != "output"}
@@ -82,6 +112,8 @@ def main():
             "split_ppe_solve": round(split["ppe_solve"], 3),
             "split_wall_queries": round(split["wall_queries"], 3),
             "split_rest": round(1 - split["neighbours"] - split["ppe_assembly"] - split["ppe_solve"] - split["wall_queries"], 3),
+            "bulk_gradient_over_rho_g": round(settled[0], 4) if settled else "",
+            "surface_particles_m": round(settled[1], 4) if settled else "",
         })
         series.append((f"{scene} l0={l0:g} m", t, p))
         print(f"  {rows[-1]}  ({time.time() - t0:.0f} s)", flush=True)
@@ -95,10 +127,13 @@ def main():
         json.dump(rows, f, indent=1)
     show = ["scene", "l0_m", "particles", "steps", "wall_time_s", "us_per_particle_step", "threads", "p_final_pa",
             "error_final_pct", "error_max_1_5s_pct", "particles_lost", "ppe_iterations_mean",
-            "split_neighbours", "split_ppe_assembly", "split_ppe_solve", "split_wall_queries", "split_rest"]
+            "split_neighbours", "split_ppe_assembly", "split_ppe_solve", "split_wall_queries", "split_rest",
+            "bulk_gradient_over_rho_g", "surface_particles_m"]
     with open(os.path.join(args.out, "hydrostatic.md"), "w") as f:
         f.write(f"Bottom-centre pressure against rho g h = {THEORY:.0f} Pa (error_final: mean over t in "
-                f"[{end - 0.5:g}, {end:g}] s; error_max: over t in [1, {end:g}] s). Phase split: fraction of step time.\n\n")
+                f"[{end - 0.5:g}, {end:g}] s; error_max: over t in [1, {end:g}] s). Phase split: fraction of step time. "
+                "bulk_gradient_over_rho_g: least-squares dP/dz of the settled bulk over rho g (1 = hydrostatic); "
+                "surface_particles_m: mean height of the surface particles (the discrete solution is rho g times it).\n\n")
         f.write("| " + " | ".join(show) + " |\n|" + "---|" * len(show) + "\n")
         for r in rows:
             f.write("| " + " | ".join(str(r[k]) for k in show) + " |\n")
