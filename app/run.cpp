@@ -202,6 +202,8 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     sample();
   }
   double next_frame = scene.frame_interval, next_probe = scene.probe_interval;
+  std::size_t next_extra = 0;  // into scene.frame_times
+  while (next_extra < scene.frame_times.size() && scene.frame_times[next_extra] <= kTimeSlack) ++next_extra;
   long long ppe_iter_sum = 0;
   int ppe_iter_max = 0, ppe_failures = 0;
   double ppe_residual_max = 0.0, dt_min = 1e300, dt_max_seen = 0.0;
@@ -241,9 +243,11 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
         sample();
         while (next_probe <= sim.time() + kTimeSlack) next_probe += scene.probe_interval;
       }
-      if (sim.time() >= next_frame - kTimeSlack) {
+      const bool extra = next_extra < scene.frame_times.size() && sim.time() >= scene.frame_times[next_extra] - kTimeSlack;
+      if (sim.time() >= next_frame - kTimeSlack || extra) {
         write_frame();
         while (next_frame <= sim.time() + kTimeSlack) next_frame += scene.frame_interval;
+        while (next_extra < scene.frame_times.size() && scene.frame_times[next_extra] <= sim.time() + kTimeSlack) ++next_extra;
       }
     }
     const double elapsed = wall.seconds();

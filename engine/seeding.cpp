@@ -26,6 +26,12 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     hi = from3<D>(region.max);
     if ((hi.array() <= lo.array()).any())
       throw InputError("fluid.region: max must exceed min on every axis");
+  } else if (region.kind == FluidRegion::Kind::vessel) {
+    const geometry::Aabb b = walls.index(static_cast<std::size_t>(region.vessel_wall)).bounds();
+    lo = from3<D>(walls.state(static_cast<std::size_t>(region.vessel_wall)).to_world(b.min)).cwiseMin(
+        from3<D>(walls.state(static_cast<std::size_t>(region.vessel_wall)).to_world(b.max)));
+    hi = from3<D>(walls.state(static_cast<std::size_t>(region.vessel_wall)).to_world(b.min)).cwiseMax(
+        from3<D>(walls.state(static_cast<std::size_t>(region.vessel_wall)).to_world(b.max)));
   } else {
     const geometry::Aabb b = walls.bounds();
     if (b.is_empty()) throw InputError("fluid.region kind = \"tank\" needs at least one wall");
@@ -59,6 +65,32 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   if (total > 200'000'000L)
     throw InputError(fmt::format("fluid region needs {} lattice points at l0 = {} m; increase simulation.l0", total, l0));
 
+  // Inside the fluid region (before the clearance rules): the tank's interior, or a vessel's cavity.
+  const double reach = (hi - lo).norm() + l0;
+  auto in_region = [&](const Vec<D>& q) {
+    if (region.kind != FluidRegion::Kind::vessel) return walls.is_inside_tank(q);
+    const std::size_t v = static_cast<std::size_t>(region.vessel_wall);
+    if (walls.index(v).contains(walls.state(v).to_body(to3<D>(q)))) return false;  // in the glass itself
+    // Enclosed from below and on every horizontal side: each ray meets the vessel.
+    Vec<D> dirs[5];
+    int count = 0;
+    dirs[count++] = -up;
+    for (int a = 0; a < D; ++a) {
+      Vec<D> e = Vec<D>::Zero();
+      e[a] = 1.0;
+      e -= e.dot(up) * up;
+      if (e.norm() < 0.5) continue;  // the vertical axis
+      e.normalize();
+      dirs[count++] = e;
+      dirs[count++] = -e;
+    }
+    for (int k = 0; k < count; ++k) {
+      double t;
+      Eigen::Vector3d n;
+      if (!walls.first_crossing(v, to3<D>(q), to3<D>(Vec<D>(q + reach * dirs[k])), t, n)) return false;
+    }
+    return true;
+  };
   const double keep_out = 0.5 * l0 * (1.0 - kSeedClearanceSlack);
   std::vector<Vec<D>> points;
   geometry::WallCandidate near[1];
@@ -72,8 +104,8 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     }
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
-    if (region.kind == FluidRegion::Kind::tank && up.dot(p) > region.level_at(p[0])) continue;
-    const bool inside = walls.is_inside_tank(p);
+    if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
+    const bool inside = in_region(p);
     if (!inside) {
       if (region.kind == FluidRegion::Kind::box)
         throw InputError(fmt::format("fluid.region: the box reaches outside the tank at ({:.4g}, {:.4g}{}) m; shrink the box to the tank interior or use kind = \"tank\"",
@@ -99,8 +131,8 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
             q[1] += ((b + 0.5) / kCellSamples - 0.5) * l0;
             if constexpr (D == 3) q[2] += ((c + 0.5) / kCellSamples - 0.5) * l0;
             ++total_samples;
-            if (region.kind == FluidRegion::Kind::tank && up.dot(q) > region.level_at(q[0])) continue;
-            if (walls.is_inside_tank(q)) ++inside;
+            if (region.kind != FluidRegion::Kind::box && up.dot(q) > region.level_at(q[0])) continue;
+            if (in_region(q)) ++inside;
           }
       if (2 * inside < total_samples) continue;
     }
@@ -108,7 +140,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   }
   if (points.empty())
     throw InputError("fluid.region holds no particle: it lies outside the tank, below the floor, or is thinner than l0");
-  if (region.kind == FluidRegion::Kind::tank) {
+  if (region.kind != FluidRegion::Kind::box) {
     free_surface_level = region.fill_height;
   } else {
     free_surface_level = -1e300;

@@ -8,7 +8,10 @@
 namespace slosh::engine {
 
 struct FluidRegion {
-  enum class Kind { box, tank };
+  // box: a given box inside the tank; tank: the inside of the closed walls up to fill_height;
+  // vessel: the cavity of a solid vessel (a glass: the fluid lies outside its mesh), the points
+  // outside the solid that it encloses from below and on every horizontal side, up to fill_height.
+  enum class Kind { box, tank, vessel };
   Kind kind = Kind::tank;
   Eigen::Vector3d min = Eigen::Vector3d::Zero();  // m, box corners (z ignored in 2D)
   Eigen::Vector3d max = Eigen::Vector3d::Zero();
@@ -17,6 +20,7 @@ struct FluidRegion {
   // along the first axis (a free-oscillation start; 0 = flat).
   double surface_slope = 0.0;   // m/m
   double slope_origin = 0.0;    // m, x where the tilted surface meets fill_height
+  int vessel_wall = -1;         // vessel: the wall index
   double level_at(double x) const { return fill_height + surface_slope * (x - slope_origin); }
 };
 

@@ -98,7 +98,7 @@ Setup<D> build_setup(const Scene& scene) {
   const double rho_g = scene.fluid.density * gravity.norm();
   for (std::size_t i = 0; i < points.size(); ++i) {
     setup.particles.position[i] = points[i];
-    const double level = region.kind == engine::FluidRegion::Kind::tank ? region.level_at(points[i][0]) : setup.free_surface_level;
+    const double level = region.kind != engine::FluidRegion::Kind::box ? region.level_at(points[i][0]) : setup.free_surface_level;
     setup.particles.pressure[i] = scene.initial_pressure == engine::InitialPressure::hydrostatic
                                       ? std::max(0.0, rho_g * (level - up.dot(points[i])))
                                       : 0.0;

@@ -295,13 +295,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                                  ? engine::InitialPressure::zero : engine::InitialPressure::hydrostatic;
     scene.initial_velocity_from_tank = f.choice("initial_velocity", "tank", {"tank", "rest"}) == "tank";
     Reader r(f.require("region"), "fluid.region", path);
-    const std::string kind = r.choice("kind", "tank", {"tank", "box"});
+    const std::string kind = r.choice("kind", "tank", {"tank", "box", "vessel"});
     if (kind == "box") {
       scene.region.kind = engine::FluidRegion::Kind::box;
       scene.region.min = vec3(r.numbers("min", d));
       scene.region.max = vec3(r.numbers("max", d));
     } else {
-      scene.region.kind = engine::FluidRegion::Kind::tank;
+      scene.region.kind = kind == "vessel" ? engine::FluidRegion::Kind::vessel : engine::FluidRegion::Kind::tank;
+      if (kind == "vessel") {
+        scene.region_vessel = r.string("wall");
+        scene.region_where = where(r.raw("wall"));
+      }
       scene.region.fill_height = r.number("fill_height");
       scene.region.surface_slope = r.number("surface_slope", 0.0);
       if (r.has("slope_origin")) { scene.region.slope_origin = r.number("slope_origin"); scene.region_slope_origin_set = true; }
@@ -412,10 +416,24 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.wall_guard_distance = m.number("wall_guard_distance", o.wall_guard_distance);
     m.finish();
   }
+  if (scene.region.kind == engine::FluidRegion::Kind::vessel) {
+    for (std::size_t w = 0; w < scene.walls.size(); ++w)
+      if (scene.walls[w].name == scene.region_vessel) scene.region.vessel_wall = static_cast<int>(w);
+    if (scene.region.vessel_wall < 0)
+      throw InputError(fmt::format("{}: fluid.region.wall = \"{}\" names no wall (the vessel whose cavity holds the fluid)", scene.region_where, scene.region_vessel));
+  }
   // [output]
   if (top.has("output")) {
     Reader out(top.raw("output"), "output", path);
     scene.frame_interval = out.number("frame_interval", scene.frame_interval);
+    if (out.has("frame_times")) {
+      const Value& v = out.raw("frame_times");
+      if (!v.is_array()) throw InputError(fmt::format("{}: output.frame_times must be an array of times in seconds", where(v)));
+      scene.frame_times = out.numbers("frame_times", v.as_array().size());
+      for (double t : scene.frame_times)
+        if (!(t >= 0.0)) throw InputError(fmt::format("{}: output.frame_times: {} is not a time >= 0 s", where(v), t));
+      std::sort(scene.frame_times.begin(), scene.frame_times.end());
+    }
     scene.probe_interval = out.number("probe_interval", scene.probe_interval);
     out.finish();
   }

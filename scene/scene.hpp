@@ -40,8 +40,10 @@ struct Scene {
   // behind, and exact for a tank in uniform motion); false: at rest.
   bool initial_velocity_from_tank = true;
   bool region_slope_origin_set = false;  // else the slope pivots about the walls' centre
+  std::string region_vessel, region_where;  // vessel region: the wall's name and where it was given
   double end_time = 1.0;        // s
   double frame_interval = 0.1;  // s between HDF5 frames
+  std::vector<double> frame_times;  // s, extra frames at these times (the first step at or past each), sorted
   double probe_interval = 0.01;  // s between probe rows
   std::vector<WallSpec> walls;
   std::vector<engine::ProbeDefinition> probes;
