@@ -29,5 +29,6 @@ add_test(NAME cli_run_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_
 add_test(NAME hard_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hard_cases.sh $<TARGET_FILE:slosh>)
 add_test(NAME cli_check_mesh COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_mesh.sh $<TARGET_FILE:slosh>)
 add_test(NAME cli_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render.sh $<TARGET_FILE:slosh>)
+add_test(NAME moving_tanks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/moving_tanks.sh $<TARGET_FILE:slosh>)
 add_test(NAME corner_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corner_study_check.sh $<TARGET_FILE:slosh>)
-set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases corner_study PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases moving_tanks corner_study PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
