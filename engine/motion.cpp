@@ -64,7 +64,7 @@ class AnalyticMotion final : public Motion {
   explicit AnalyticMotion(MotionSpec spec) : s_(std::move(spec)) {}
   RigidState state(double time) const override {
     const double tau = time - s_.start;
-    if (tau <= 0.0) return {};
+    if (tau < 0.0) return {};  // at rest before the start; at the start itself the right-hand limit (an impulsive start has its velocity)
     Coordinate c;
     if (s_.kind == "sinusoidal_translation" || s_.kind == "sinusoidal_rotation") {
       // The ramp multiplies the displacement (or angle).

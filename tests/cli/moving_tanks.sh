@@ -26,6 +26,12 @@ awk -F, 'NR > 1 { e = $8 - 0.01 * sin(2 * 3.14159265358979 * $1 / 1.332); if (e 
          END { if (m > 1e-8) { print "FAIL surge: tank.x off the motion by " m " m"; exit 1 } print "ok   surge: tank.x follows A sin(2 pi t/T) to " m " m" }' \
   "$work/surge/probes.csv" || fail=1
 
+# Roll (2D) and surge (3D) at CI resolutions: stable, nothing lost.
+"$slosh" run "$root/scenarios/sloshing-roll-2d.toml" --out "$work/roll" -q --set simulation.l0=0.02 --set simulation.end_time=1.5
+check_summary "$work/roll" roll-2d
+"$slosh" run "$root/scenarios/sloshing-surge-3d.toml" --out "$work/surge3d" -q --set simulation.l0=0.025 --set simulation.end_time=0.3
+check_summary "$work/surge3d" surge-3d
+
 # 2. Uniform translation at 0.4 m/s for 1.5 s (0.6 m, further than the tank is wide): the probe in
 # the tank frame keeps reading the floor's hydrostatic pressure; the same point fixed in the world
 # is left behind (NaN: no fluid in reach).
