@@ -103,10 +103,15 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   m.l0 = options.l0;
   m.re = options.re_ratio * options.l0;
   m.list_radius = m.re + options.neighbour_skin * options.l0;
-  if (options.reference_packing == Packing::close_packed)
+  double sc_n0, sc_count, sc_lambda;
+  lattice_constants<D>(m.l0, m.re, sc_n0, sc_count, sc_lambda);
+  const bool close_packed = options.reference_packing == Packing::close_packed ||
+                            (options.reference_packing == Packing::automatic && D == 2);
+  if (close_packed)
     close_packed_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
   else
-    lattice_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
+    m.n0 = sc_n0, m.count0 = sc_count, m.lambda = sc_lambda;
+
   m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
   m.surface_asymmetry0 = flat_surface_asymmetry<D>(m.l0, m.re);
   m.surface_density = flat_surface_density<D>(m.l0, m.re);

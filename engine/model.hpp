@@ -13,7 +13,7 @@ struct Model {
   double l0 = 0;         // m
   double re = 0;         // m, effective radius
   double list_radius = 0;  // m, neighbour-list radius re + skin
-  double n0 = 0;         // particle number density of a full lattice (eq. 5)
+  double n0 = 0;         // particle number density of a full lattice (eq. 5), of the reference packing
   double count0 = 0;     // N0, neighbour count of a full lattice (eq. 20)
   double lambda = 0;     // m^2, eq. 9 on the full lattice
   double surface_asymmetry0 = 0;  // m, |sum r_ij w_ij| of a particle on a flat free surface of the lattice

@@ -12,7 +12,7 @@ enum class Divergence { lattice, gradient };    // eq. 24-25 or eq. 13
 enum class Laplacian { standard, refined };     // eq. 8 without or with the L_i correction
 enum class PpeSolver { automatic, cg, bicgstab };
 enum class Preconditioner { automatic, jacobi, incomplete_cholesky, incomplete_lu };
-enum class Packing { lattice, close_packed };
+enum class Packing { lattice, close_packed, automatic };
 enum class InitialPressure { hydrostatic, zero };
 
 struct FluidOptions {
@@ -33,8 +33,10 @@ struct ModelOptions {
   // held at the square lattice's n0 that packing occupies 1.0 % less area (2D, re = 2.1 l0), so a
   // resting column loses 1 % of its height and its pressure gradient steepens by 3 % (measured, 2D
   // tank, l0 = 0.005 m). With the close-packed reference the settled column keeps its volume
-  // (docs/decisions.md, "Reference packing").
-  Packing reference_packing = Packing::close_packed;
+  // (docs/decisions.md, "Reference packing"). In 3D the close-packed reference made the resting
+  // tank's pressure swing by +-40 % (l0 = 0.02 m: 359 of 401 probe samples beyond 3 %, against 117
+  // with the lattice), so "automatic" (the default) is close_packed in 2D and lattice in 3D.
+  Packing reference_packing = Packing::automatic;
   // The lattice the fluid is seeded on. "lattice" (simple cubic) fills a box tank exactly; the
   // close packing starts at the reference density but leaves gaps of up to one spacing along walls
   // that its rows do not fit (1.5 % of the particles missing in the 2D tank at l0 = 0.01 m).

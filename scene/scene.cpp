@@ -385,7 +385,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.re_ratio = m.number("re_ratio", o.re_ratio);
     o.neighbour_skin = m.number("neighbour_skin", o.neighbour_skin);
     o.courant = m.number("courant", o.courant);
-    o.reference_packing = m.choice("reference_packing", "close_packed", {"close_packed", "lattice"}) == "lattice" ? engine::Packing::lattice : engine::Packing::close_packed;
+    {
+      const std::string rp = m.choice("reference_packing", "auto", {"auto", "close_packed", "lattice"});
+      o.reference_packing = rp == "lattice" ? engine::Packing::lattice : rp == "close_packed" ? engine::Packing::close_packed : engine::Packing::automatic;
+    }
     o.seed_packing = m.choice("seed_packing", "lattice", {"lattice", "close_packed"}) == "lattice" ? engine::Packing::lattice : engine::Packing::close_packed;
     o.viscous_dt_ratio = m.number("viscous_dt_ratio", o.viscous_dt_ratio);
     o.viscosity = m.boolean("viscosity", o.viscosity);
