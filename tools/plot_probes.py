@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Plots every probe column of RUN/probes.csv against time into RUN/<probe>.png.
-For pressure probes of a tank at rest the hydrostatic value rho g h of the probe's depth is drawn
-when the summary gives the free-surface level. Usage: tools/plot_probes.py RUN"""
+"""Plots every probe of RUN/probes.csv against time into RUN/<probe>.png: one figure per probe,
+with a force probe's components (NAME.fx, ...) and a moving wall's motion (WALL.x, ...) together.
+Units follow the column: Pa for pressure probes, m for wave gauges and displacements, N (N/m in 2D)
+and N m for loads, degrees for angles. Usage: tools/plot_probes.py RUN"""
 import csv
 import json
 import os
@@ -18,16 +19,36 @@ def main(run):
         rows = list(csv.reader(f))
     header, data = rows[0], rows[1:]
     t = [float(r[0]) for r in data]
+    groups = {}  # probe name -> its columns
     for c, name in enumerate(header[1:], start=1):
-        v = [float(r[c]) for r in data]
+        groups.setdefault(name.split(".")[0], []).append((c, name))
+    with open(os.path.join(run, "scene.toml")) as f:
+        scene = f.read()
+    for probe, cols in groups.items():
         fig, ax = plt.subplots(figsize=(7, 4))
-        ax.plot(t, v, lw=1, label=name)
+        for c, name in cols:
+            if name.endswith("_deg") and len(cols) > 1:
+                continue  # angles get their own scale below
+            ax.plot(t, [float(r[c]) for r in data], lw=1, label=name)
+        if len(cols) == 1:
+            gauge = f'name = "{probe}"\nkind = "wave_gauge"' in scene
+            ax.set_ylabel("elevation from the gauge's start (m)" if gauge else "pressure (Pa)")
+        elif any(n.endswith(".fx") for _, n in cols):
+            ax.set_ylabel("force (N, N/m in 2D) and moment (N m, N in 2D)")
+        else:
+            ax.set_ylabel("displacement (m)")
+            angles = [(c, n) for c, n in cols if n.endswith("_deg")]
+            if angles:
+                ax2 = ax.twinx()
+                for c, n in angles:
+                    ax2.plot(t, [float(r[c]) for r in data], "--", lw=1, label=n)
+                ax2.set_ylabel("angle (deg)")
+                ax2.legend(loc="lower right")
         ax.set_xlabel("time (s)")
-        ax.set_ylabel("pressure (Pa)")
         ax.grid(alpha=0.3)
-        ax.legend()
+        ax.legend(loc="upper left")
         fig.tight_layout()
-        fig.savefig(os.path.join(run, f"{name}.png"), dpi=100)
+        fig.savefig(os.path.join(run, f"{probe}.png"), dpi=100)
         plt.close(fig)
     with open(os.path.join(run, "summary.json")) as f:
         s = json.load(f)
