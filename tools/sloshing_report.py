@@ -8,12 +8,12 @@ Runs, each with its wall time beside its error:
   2. surge: forced surge x = A sin(omega t), A = 0.01 m, omega = 0.7 omega1 (scenarios/
             sloshing-surge-2d.toml): the right-wall gauge against linear potential theory
             (Faltinsen 1978, the modal series below), amplitude per forcing period, and a plot;
-  3. translation: the hydrostatic tank (scenarios/hydrostatic-90-2d.toml) moving at a constant
-            0.2 m/s, against the same tank at rest: bottom probe in the tank frame;
+  3. translation: the hydrostatic tank (scenarios/hydrostatic-90-2d.toml, l0 = 0.005 m, 3 s) moving
+            at a constant 0.2 m/s, against the same tank at rest: bottom probe in the tank frame;
   4. acceleration: the sloshing tank brought over 3 s (3.2 T1) to a uniform 1 m/s^2 along x,
             then held: the free-surface tilt against tan(theta) = a / g;
   5. weight: the tank at rest (run 3's baseline): the wall load against the water's weight.
-Writes DIR/sloshing.md, DIR/sloshing.json and DIR/*.png.
+About 35 minutes on 2 cores. Writes DIR/sloshing.md, DIR/sloshing.json and DIR/*.png.
 
 Linear theory of the surge (tank frame, x from the tank's centre, impulsive start of x_T = A sin wt,
 after which the fluid moves with the tank): eta(x, t) = -(1/g) [sum_n a_n'(t) sin(k_n x) - A w^2
@@ -152,8 +152,9 @@ def main():
     ax.set_title(f"Surge A = {A} m, T = {Tf} s (w = 0.7 w1), l0 = {l0} m")
     ax.grid(alpha=0.3); ax.legend(); fig.tight_layout(); fig.savefig(os.path.join(args.out, "surge.png"), dpi=110)
 
-    # 3. + 5. Uniform translation against rest, and the weight.
-    end = 1.5 if args.quick else 5.0
+    # 3. + 5. Uniform translation against rest, and the weight: l0 = 0.005 m, 3 s (at l0 = 0.01 m the
+    # settled bulk is 2-3 % under hydrostatic, which both comparisons inherit; docs/validation.md).
+    end = 1.5 if args.quick else 3.0
     base = open(os.path.join(ROOT, "scenarios", "hydrostatic-90-2d.toml")).read()
     force = '\n[[probes]]\nname = "tank_load"\nkind = "force"\nwall = "tank"\n'
     tank_probe = '\n[[probes]]\nname = "bottom_tank"\nkind = "pressure"\nframe = "tank"\nposition = [0.3, 0.0]\n'
@@ -161,7 +162,7 @@ def main():
     # [walls.motion] after [[probes]] would bind to the last [[walls]]: TOML's rule for sub-tables.
     d_rest = os.path.join(args.out, "rest")
     d_move = os.path.join(args.out, "translating")
-    l0h = "0.02" if args.quick else "0.01"
+    l0h = "0.02" if args.quick else "0.005"
     s_rest = run(args, base + force, d_rest, [f"simulation.l0={l0h}", f"simulation.end_time={end}"])
     s_move = run(args, moving, d_move, [f"simulation.l0={l0h}", f"simulation.end_time={end}"])
     pr, pm = probes(d_rest), probes(d_move)
