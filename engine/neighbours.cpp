@@ -47,24 +47,12 @@ void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
   const std::size_t n = positions.size();
   const double r2 = radius * radius;
   list.offsets.resize(n + 1);
-  // Visit the 3^D cells around i's cell; call f(j) for every neighbour in a fixed order.
+  // Every neighbour of i in a fixed order (CellGrid::for_each_near).
   auto visit = [&](std::size_t i, auto&& f) {
     const Vec<D>& p = positions[i];
-    Eigen::Matrix<int, D, 1> c;
-    for (int a = 0; a < D; ++a)
-      c[a] = std::clamp(static_cast<int>(std::floor((p[a] - grid.origin[a]) / grid.cell)), 0, grid.dims[a] - 1);
-    const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
-    const int zhi = (D == 3) ? std::min(c[D - 1] + 1, grid.dims[D - 1] - 1) : 0;
-    for (int z = zlo; z <= zhi; ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, grid.dims[1] - 1); ++y)
-        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, grid.dims[0] - 1); ++x) {
-          const int id = (D == 3) ? x + grid.dims[0] * (y + grid.dims[1] * z) : x + grid.dims[0] * y;
-          for (int s = grid.cell_start[id]; s < grid.cell_start[id + 1]; ++s) {
-            const int j = grid.sorted[s];
-            if (static_cast<std::size_t>(j) == i) continue;
-            if ((positions[j] - p).squaredNorm() < r2) f(j);
-          }
-        }
+    grid.for_each_near(p, [&](int j) {
+      if (static_cast<std::size_t>(j) != i && (positions[j] - p).squaredNorm() < r2) f(j);
+    });
   };
   parallel_for(n, [&](std::size_t i) {
     int k = 0;

@@ -5,6 +5,8 @@
 // more than skin/2 since the build (Verlet's argument). The simulation checks that bound.
 #include "engine/types.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -23,6 +25,22 @@ struct CellGrid {
   void setup(const Vec<D>& lo, const Vec<D>& hi, double cell_size);
   int cell_of(const Vec<D>& p) const;
   void build(const std::vector<Vec<D>>& positions);
+
+  // Calls f(j) for every particle in the 3^D cells around the cell of p (clamped to the grid), in
+  // a fixed order: by cell, then by index. The candidates of every search within one cell edge.
+  template <class F>
+  void for_each_near(const Vec<D>& p, F&& f) const {
+    Eigen::Matrix<int, D, 1> c;
+    for (int a = 0; a < D; ++a) c[a] = std::clamp(static_cast<int>(std::floor((p[a] - origin[a]) / cell)), 0, dims[a] - 1);
+    const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
+    const int zhi = (D == 3) ? std::min(c[D - 1] + 1, dims[D - 1] - 1) : 0;
+    for (int z = zlo; z <= zhi; ++z)
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims[1] - 1); ++y)
+        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, dims[0] - 1); ++x) {
+          const int id = (D == 3) ? x + dims[0] * (y + dims[1] * z) : x + dims[0] * y;
+          for (int s = cell_start[id]; s < cell_start[id + 1]; ++s) f(sorted[s]);
+        }
+  }
 };
 
 struct NeighbourList {

@@ -107,28 +107,18 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
     const Vec<D> nq = from3<D>(Eigen::Vector3d(pose.R * to3<D>(quad.normal[k])));
     const Vec<D> g_apparent = model.gravity - from3<D>(pose.acceleration(qw));
     double wsum[2] = {0, 0}, psum[2] = {0, 0};  // [0]: the + side (along nq), [1]: the - side
-    Eigen::Matrix<int, D, 1> c;
     for (int ax = 0; ax < D; ++ax) {
       const int raw = static_cast<int>(std::floor((q[ax] - grid.origin[ax]) / grid.cell));
       if (raw < -1 || raw > grid.dims[ax]) return a;  // no particle within re
-      c[ax] = raw;
     }
-    const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
-    const int zhi = (D == 3) ? std::min(c[D - 1] + 1, grid.dims[D - 1] - 1) : 0;
-    for (int z = zlo; z <= zhi; ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, grid.dims[1] - 1); ++y)
-        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, grid.dims[0] - 1); ++x) {
-          const int id = (D == 3) ? x + grid.dims[0] * (y + grid.dims[1] * z) : x + grid.dims[0] * y;
-          for (int s = grid.cell_start[id]; s < grid.cell_start[id + 1]; ++s) {
-            const int j = grid.sorted[s];
-            const Vec<D> d = particles.position[j] - q;
-            const double w = kernel_weight(d.norm(), re);
-            if (w <= 0.0) continue;
-            const int side = d.dot(nq) >= 0.0 ? 0 : 1;
-            wsum[side] += w;
-            psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
-          }
-        }
+    grid.for_each_near(q, [&](int j) {
+      const Vec<D> d = particles.position[j] - q;
+      const double w = kernel_weight(d.norm(), re);
+      if (w <= 0.0) return;
+      const int side = d.dot(nq) >= 0.0 ? 0 : 1;
+      wsum[side] += w;
+      psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
+    });
     const double p_plus = wsum[0] > 0.0 ? psum[0] / wsum[0] : 0.0;
     const double p_minus = wsum[1] > 0.0 ? psum[1] / wsum[1] : 0.0;
     const Eigen::Vector3d f = quad.area[k] * (p_minus - p_plus) * to3<D>(nq);
