@@ -206,7 +206,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   while (next_extra < scene.frame_times.size() && scene.frame_times[next_extra] <= kTimeSlack) ++next_extra;
   long long ppe_iter_sum = 0;
   int ppe_iter_max = 0, ppe_failures = 0;
-  double ppe_residual_max = 0.0, dt_min = 1e300, dt_max_seen = 0.0;
+  double ppe_residual_max = 0.0, ppe_residual_sum = 0.0, dt_min = 1e300, dt_max_seen = 0.0;
   std::size_t lost = 0, nonfinite = 0, fallbacks_max = 0, rebuilds = 0, ppe_retries = 0;
   engine::GuardStats guard;
   std::size_t bound_count[4] = {0, 0, 0, 0};
@@ -221,6 +221,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     ppe_iter_sum += r.ppe.iterations;
     ppe_iter_max = std::max(ppe_iter_max, r.ppe.iterations);
     ppe_residual_max = std::max(ppe_residual_max, r.ppe.residual);
+    ppe_residual_sum += r.ppe.residual;
     if (!r.ppe.converged) ++ppe_failures;
     dt_min = std::min(dt_min, r.dt);
     dt_max_seen = std::max(dt_max_seen, r.dt);
@@ -292,6 +293,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("nonfinite_particles", std::to_string(nonfinite));
   field("ppe_iterations_mean", json_number(double(ppe_iter_sum) / steps));
   field("ppe_iterations_max", std::to_string(ppe_iter_max));
+  field("ppe_residual_mean", json_number(ppe_residual_sum / steps));
   field("ppe_residual_max", json_number(ppe_residual_max));
   field("ppe_not_converged_steps", std::to_string(ppe_failures));
   field("ppe_retried_steps", std::to_string(ppe_retries));
@@ -306,11 +308,11 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("wall_queries", std::to_string(sim.wall_query_totals().queries));
   field("wall_queries_skipped", std::to_string(sim.wall_query_totals().skipped));
   field("phase_seconds", fmt::format("{{\"neighbours\": {}, \"wall_queries\": {}, \"wall_terms\": {}, \"explicit\": {}, \"collision\": {}, "
-                                     "\"operators\": {}, \"ppe_assembly\": {}, \"ppe_solve\": {}, \"correction\": {}, \"guard\": {}, "
+                                     "\"operators\": {}, \"ppe_assembly\": {}, \"ppe_setup\": {}, \"ppe_solve\": {}, \"correction\": {}, \"guard\": {}, "
                                      "\"checks\": {}, \"output\": {}}}",
                                      json_number(pt.neighbours), json_number(pt.wall_queries), json_number(pt.wall_terms),
                                      json_number(pt.explicit_terms), json_number(pt.collision), json_number(pt.operators),
-                                     json_number(pt.ppe_assembly), json_number(pt.ppe_solve), json_number(pt.correction),
+                                     json_number(pt.ppe_assembly), json_number(pt.ppe_setup), json_number(pt.ppe_solve), json_number(pt.correction),
                                      json_number(pt.guard), json_number(pt.checks), json_number(output_seconds)));
   field("frames", std::to_string(frames.frames_written()));
   field("stop_reason", json_string(stop_reason));

@@ -37,4 +37,24 @@ T parallel_reduce(std::size_t n, T identity, Map&& map, Combine&& combine) {
   return total;
 }
 
+// Contiguous block b of `blocks` over [0, n): the static partition that block-wise loops (hybrid
+// Gauss-Seidel, partial sums) use, so that the work each block does depends only on the count.
+struct BlockRange {
+  std::size_t begin, end;
+};
+inline BlockRange block_range(std::size_t n, std::size_t blocks, std::size_t b) {
+  return {n * b / blocks, n * (b + 1) / blocks};
+}
+
+// body(b, begin, end) for b in [0, blocks), one block per thread when blocks == thread_count().
+template <class F>
+void parallel_blocks(std::size_t n, std::size_t blocks, F&& body) {
+  const long long count = static_cast<long long>(blocks);
+#pragma omp parallel for schedule(static, 1)
+  for (long long b = 0; b < count; ++b) {
+    const BlockRange r = block_range(n, blocks, static_cast<std::size_t>(b));
+    body(static_cast<std::size_t>(b), r.begin, r.end);
+  }
+}
+
 }  // namespace slosh

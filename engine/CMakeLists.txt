@@ -8,6 +8,7 @@ add_library(slosh_engine
   seeding.cpp
   probes.cpp
   tank_probes.cpp
+  amg.cpp
   ppe.cpp
   simulation.cpp
 )

@@ -11,7 +11,7 @@ namespace slosh::engine {
 enum class Divergence { lattice, gradient };    // eq. 24-25 or eq. 13
 enum class Laplacian { standard, refined };     // eq. 8 without or with the L_i correction
 enum class PpeSolver { automatic, cg, bicgstab };
-enum class Preconditioner { automatic, jacobi, incomplete_cholesky, incomplete_lu };
+enum class Preconditioner { automatic, jacobi, incomplete_cholesky, incomplete_lu, amg };
 enum class Packing { lattice, close_packed, automatic };
 enum class InitialPressure { hydrostatic, zero };
 
@@ -55,7 +55,8 @@ struct ModelOptions {
   Laplacian ppe_laplacian = Laplacian::standard;
   Laplacian viscous_laplacian = Laplacian::standard;
   PpeSolver solver = PpeSolver::automatic;
-  // automatic: Jacobi for CG; incomplete LU for BiCGSTAB (with Jacobi, BiCGSTAB broke down on the ERP
+  // automatic: smoothed-aggregation AMG for CG (2D tank, 38,400 unknowns: 11 iterations per step
+  // against Jacobi's 554, PPE 4.8x faster, engine/amg.hpp); incomplete LU for BiCGSTAB (with Jacobi, BiCGSTAB broke down on the ERP
   // matrix of the 2D tank at l0 = 0.01 m: 800 iterations, then NaN; with ILU it takes 12).
   Preconditioner preconditioner = Preconditioner::automatic;
   double ppe_tolerance = 1e-8;   // relative residual |Ax - b| / |b|

@@ -1,6 +1,7 @@
 // Eigen's own OpenMP sparse products open a parallel region per product; on two shared cores with
 // passive waiting that doubled the solve time (5.1 ms against 2.7 ms per solve at 2,400 unknowns),
-// so the solver runs serially here and the assembly uses the project's parallel seam.
+// so Eigen runs serially here (incomplete factorisations, BiCGSTAB); the project's own CG and AMG
+// (engine/amg.hpp) and the assembly use the project's parallel seam.
 #define EIGEN_DONT_PARALLELIZE
 #include "engine/ppe.hpp"
 
@@ -137,15 +138,27 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     const bool use_cg = o.solver == PpeSolver::cg || (o.solver == PpeSolver::automatic && result.symmetric);
     result.used_cg = use_cg;
     Preconditioner pre = o.preconditioner;
-    if (pre == Preconditioner::automatic) pre = use_cg ? Preconditioner::jacobi : Preconditioner::incomplete_lu;
+    if (pre == Preconditioner::automatic) pre = use_cg ? Preconditioner::amg : Preconditioner::incomplete_lu;
+    if (pre == Preconditioner::amg && !use_cg) pre = Preconditioner::incomplete_lu;  // the V-cycle is built for CG's symmetric matrices
     const Eigen::VectorXd guess = x_;
     auto solve_with = [&](Preconditioner p) {
       x_ = guess;
-      if (use_cg && p == Preconditioner::incomplete_cholesky) {
+      if (use_cg && (p == Preconditioner::jacobi || p == Preconditioner::amg)) {
+        const AmgPreconditioner* m_inv = nullptr;
+        if (p == Preconditioner::amg) {
+          Stopwatch setup;
+          if (amg_.build(A_)) {
+            m_inv = &amg_;
+            result.amg_levels = amg_.levels();
+          }
+          result.setup_seconds += setup.seconds();
+        }
+        const CgSummary cg = conjugate_gradient(A_, b_, x_, o.ppe_tolerance, o.ppe_max_iterations, m_inv, cg_work_);
+        result.iterations = cg.iterations;
+        result.residual = cg.residual;
+        result.converged = cg.converged;
+      } else if (use_cg && p == Preconditioner::incomplete_cholesky) {
         Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
-        run_solver(s, A_, b_, x_, o, result);
-      } else if (use_cg) {
-        Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> s;
         run_solver(s, A_, b_, x_, o, result);
       } else if (p == Preconditioner::incomplete_lu) {
         Eigen::BiCGSTAB<SpMat, Eigen::IncompleteLUT<double>> s;

@@ -6,6 +6,7 @@
 // The matrix is assembled as A = -lap (positive definite for the standard Laplacian), in
 // compressed rows reused from step to step, and solved with Eigen's CG (symmetric) or BiCGSTAB,
 // warm-started from the previous pressure.
+#include "engine/amg.hpp"
 #include "engine/model.hpp"
 #include "engine/neighbours.hpp"
 #include "engine/walls.hpp"
@@ -25,6 +26,8 @@ struct PpeResult {
   bool symmetric = true;  // CG was eligible (standard Laplacian, self-sourced wall points)
   bool used_cg = false;
   bool retried = false;  // the first solve failed and was repeated with an incomplete factorisation
+  int amg_levels = 0;    // multigrid levels, when AMG preconditioned the solve
+  double setup_seconds = 0.0;  // preconditioner setup (AMG hierarchy), part of solve_seconds
   double assembly_seconds = 0.0;
   double solve_seconds = 0.0;
 };
@@ -48,6 +51,8 @@ class PressureSolver {
   std::vector<int> row_of_;  // particle -> row, -1 on the free surface
   std::vector<int> particle_of_;
   std::vector<int> lengths_;  // row offsets of the compressed matrix, kept between steps
+  AmgPreconditioner amg_;
+  CgWorkspace cg_work_;
 };
 
 }  // namespace slosh::engine

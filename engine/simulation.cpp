@@ -157,7 +157,8 @@ StepReport Simulation<D>::step(double dt_limit) {
   report.ppe = ppe_.solve(model_, dt, pos, list_, virtual_, particles_.is_surface, particles_.number_density,
                           divergence_, Lp, Cp, particles_.pressure);
   times_.ppe_assembly += report.ppe.assembly_seconds;
-  times_.ppe_solve += report.ppe.solve_seconds;
+  times_.ppe_setup += report.ppe.setup_seconds;
+  times_.ppe_solve += report.ppe.solve_seconds - report.ppe.setup_seconds;
 
   // 7. Correction: u^c = -(dt/rho) (grad P + grad Q); u^{n+1} = u* + u^c; r^{n+1} = r* + dt u^c.
   {

@@ -21,9 +21,9 @@ namespace slosh::engine {
 
 struct PhaseTimes {  // s, accumulated over the run
   double neighbours = 0, wall_queries = 0, wall_terms = 0, explicit_terms = 0, collision = 0;
-  double operators = 0, ppe_assembly = 0, ppe_solve = 0, correction = 0, guard = 0, checks = 0;
+  double operators = 0, ppe_assembly = 0, ppe_setup = 0, ppe_solve = 0, correction = 0, guard = 0, checks = 0;
   double total() const {
-    return neighbours + wall_queries + wall_terms + explicit_terms + collision + operators + ppe_assembly + ppe_solve +
+    return neighbours + wall_queries + wall_terms + explicit_terms + collision + operators + ppe_assembly + ppe_setup + ppe_solve +
            correction + guard + checks;
   }
 };

@@ -400,8 +400,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.viscous_laplacian = m.choice("viscous_laplacian", "standard", {"standard", "refined"}) == "refined" ? engine::Laplacian::refined : engine::Laplacian::standard;
     const std::string solver = m.choice("ppe_solver", "auto", {"auto", "cg", "bicgstab"});
     o.solver = solver == "cg" ? engine::PpeSolver::cg : solver == "bicgstab" ? engine::PpeSolver::bicgstab : engine::PpeSolver::automatic;
-    const std::string pre = m.choice("ppe_preconditioner", "auto", {"auto", "jacobi", "ic", "ilu"});
+    const std::string pre = m.choice("ppe_preconditioner", "auto", {"auto", "jacobi", "ic", "ilu", "amg"});
     o.preconditioner = pre == "ic" ? engine::Preconditioner::incomplete_cholesky : pre == "ilu" ? engine::Preconditioner::incomplete_lu
+                     : pre == "amg" ? engine::Preconditioner::amg
                      : pre == "jacobi" ? engine::Preconditioner::jacobi : engine::Preconditioner::automatic;
     o.ppe_tolerance = m.number("ppe_tolerance", o.ppe_tolerance);
     o.ppe_max_iterations = m.integer("ppe_max_iterations", o.ppe_max_iterations);

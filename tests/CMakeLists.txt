@@ -10,6 +10,7 @@ add_executable(slosh_tests
   engine/hydrostatic_test.cpp
   engine/motion_test.cpp
   engine/tank_probes_test.cpp
+  engine/amg_test.cpp
   geometry/closest_point_test.cpp
   geometry/mesh_check_test.cpp
   scene/scene_test.cpp

@@ -1,0 +1,388 @@
+// Smoothed-aggregation AMG and the parallel preconditioned CG (see amg.hpp for the method and why).
+#include "engine/amg.hpp"
+
+#include "core/parallel.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace slosh::engine {
+namespace {
+
+// Levels or vectors smaller than this run serially: waking the second thread (passive waiting)
+// costs more than the loop.
+constexpr std::size_t kParallelRows = 4096;
+// Aggregates per row above which coarsening has stalled (few strong connections left): another
+// level would cost nearly as much as this one and reduce nothing.
+constexpr double kStallRatio = 0.9;
+
+template <class F>
+void for_rows(std::size_t n, F&& body) {
+  if (n >= kParallelRows) {
+    parallel_for(n, body);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) body(i);
+  }
+}
+
+// body(block, begin, end) over `blocks` static blocks; in parallel only when the work is large.
+template <class F>
+void for_blocks(std::size_t n, std::size_t blocks, F&& body) {
+  if (n >= kParallelRows && blocks > 1) {
+    parallel_blocks(n, blocks, body);
+  } else {
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const BlockRange r = block_range(n, blocks, b);
+      body(b, r.begin, r.end);
+    }
+  }
+}
+
+double row_times(const SparseRows& A, Eigen::Index i, const Eigen::VectorXd& x) {
+  const int* col = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  double s = 0.0;
+  for (int k = A.outerIndexPtr()[i]; k < A.outerIndexPtr()[i + 1]; ++k) s += val[k] * x[col[k]];
+  return s;
+}
+
+double row_times(const CsrView& A, std::size_t i, const Eigen::VectorXd& x) {
+  double s = 0.0;
+  for (int k = A.start[i]; k < A.start[i + 1]; ++k) s += A.val[k] * x[A.col[k]];
+  return s;
+}
+
+double diagonal_of(const SparseRows& A, Eigen::Index i) {
+  for (int k = A.outerIndexPtr()[i]; k < A.outerIndexPtr()[i + 1]; ++k)
+    if (A.innerIndexPtr()[k] == i) return A.valuePtr()[k];
+  return 0.0;
+}
+
+CsrView view_of(const CsrMatrix& M) { return {M.rows, M.cols, M.start.data(), M.col.data(), M.val.data()}; }
+
+// C = X Y (Gustavson, row by row with a position marker per column of Y). Columns within a row
+// come in first-touch order, which is deterministic.
+void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C, std::vector<int>& marker) {
+  C.rows = X.rows;
+  C.cols = Y.cols;
+  C.start.resize(X.rows + 1);
+  C.col.clear();
+  C.val.clear();
+  marker.assign(Y.cols, -1);
+  C.start[0] = 0;
+  for (std::size_t i = 0; i < X.rows; ++i) {
+    const int row_begin = static_cast<int>(C.col.size());
+    for (int k = X.start[i]; k < X.start[i + 1]; ++k) {
+      const double a = X.val[k];
+      const std::size_t j = static_cast<std::size_t>(X.col[k]);
+      for (int l = Y.start[j]; l < Y.start[j + 1]; ++l) {
+        const int c = Y.col[l];
+        int& at = marker[static_cast<std::size_t>(c)];
+        if (at < row_begin) {
+          at = static_cast<int>(C.col.size());
+          C.col.push_back(c);
+          C.val.push_back(a * Y.val[l]);
+        } else {
+          C.val[static_cast<std::size_t>(at)] += a * Y.val[l];
+        }
+      }
+    }
+    C.start[i + 1] = static_cast<int>(C.col.size());
+  }
+}
+
+void transpose(const CsrMatrix& M, CsrMatrix& T) {
+  T.rows = M.cols;
+  T.cols = M.rows;
+  T.start.assign(M.cols + 1, 0);
+  for (int c : M.col) ++T.start[static_cast<std::size_t>(c) + 1];
+  for (std::size_t r = 0; r < M.cols; ++r) T.start[r + 1] += T.start[r];
+  T.col.resize(M.col.size());
+  T.val.resize(M.val.size());
+  std::vector<int>& next = T.start;  // fill by advancing each row's start, then shift back
+  for (std::size_t i = 0; i < M.rows; ++i)
+    for (int k = M.start[i]; k < M.start[i + 1]; ++k) {
+      const int at = next[static_cast<std::size_t>(M.col[static_cast<std::size_t>(k)])]++;
+      T.col[static_cast<std::size_t>(at)] = static_cast<int>(i);
+      T.val[static_cast<std::size_t>(at)] = M.val[static_cast<std::size_t>(k)];
+    }
+  for (std::size_t r = M.cols; r > 0; --r) T.start[r] = T.start[r - 1];
+  T.start[0] = 0;
+}
+
+}  // namespace
+
+bool AmgPreconditioner::build(const SparseRows& fine) {
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, thread_count()));
+  used_ = 0;
+  // Level views point into other levels' storage: the vector must never reallocate.
+  levels_.reserve(static_cast<std::size_t>(std::max(options_.max_levels, 1)));
+  auto next_level = [&]() -> Level& {
+    if (levels_.size() <= used_) levels_.emplace_back();
+    return levels_[used_++];
+  };
+  {
+    Level& L0 = next_level();
+    L0.A = {static_cast<std::size_t>(fine.rows()), static_cast<std::size_t>(fine.cols()), fine.outerIndexPtr(),
+            fine.innerIndexPtr(), fine.valuePtr()};
+  }
+  for (;;) {
+    Level& L = levels_[used_ - 1];
+    const CsrView A = L.A;
+    const std::size_t m = A.rows;
+
+    // Diagonal, and the l1 smoother's blocks.
+    diag_.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      double d = 0.0;
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+        if (static_cast<std::size_t>(A.col[k]) == i) d += A.val[k];
+      if (!(d > 0.0)) return false;
+      diag_[i] = d;
+    }
+    L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, threads);
+    L.inv_l1_diag.resize(static_cast<Eigen::Index>(m));
+    for (std::size_t b = 0; b < L.blocks; ++b) {
+      const BlockRange r = block_range(m, L.blocks, b);
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        double d = diag_[i];
+        for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+          if (static_cast<std::size_t>(A.col[k]) < r.begin || static_cast<std::size_t>(A.col[k]) >= r.end) d += std::abs(A.val[k]);
+        L.inv_l1_diag[static_cast<Eigen::Index>(i)] = 1.0 / d;
+      }
+    }
+    if (m <= static_cast<std::size_t>(options_.coarse_rows) || used_ >= static_cast<std::size_t>(options_.max_levels)) break;
+
+    // Strong connections, and the Gershgorin bound of lambda_max(D^-1 A).
+    strong_begin_.assign(m + 1, 0);
+    strong_.clear();
+    const double theta = options_.strength_threshold;
+    double lambda = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      double row_sum = 0.0;
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(A.col[k]);
+        row_sum += std::abs(A.val[k]);
+        if (j != i && std::abs(A.val[k]) >= theta * std::sqrt(diag_[i] * diag_[j])) strong_.push_back(A.col[k]);
+      }
+      lambda = std::max(lambda, row_sum / diag_[i]);
+      strong_begin_[i + 1] = static_cast<int>(strong_.size());
+    }
+
+    // Aggregation (Vanek et al., three passes): roots whose strong neighbours are all free take
+    // them; the rest join a neighbouring aggregate of the first pass; what remains groups itself.
+    aggregate_.assign(m, -1);
+    int count = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (aggregate_[i] >= 0) continue;
+      bool free = true;
+      for (int k = strong_begin_[i]; k < strong_begin_[i + 1] && free; ++k) free = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] < 0;
+      if (!free) continue;
+      aggregate_[i] = count;
+      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] = count;
+      ++count;
+    }
+    first_pass_ = aggregate_;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (aggregate_[i] >= 0) continue;
+      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) {
+        const int a = first_pass_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
+        if (a >= 0) {
+          aggregate_[i] = a;
+          break;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      if (aggregate_[i] >= 0) continue;
+      aggregate_[i] = count;
+      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) {
+        int& a = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
+        if (a < 0) a = count;
+      }
+      ++count;
+    }
+    if (static_cast<double>(count) > kStallRatio * static_cast<double>(m)) break;
+
+    // Smoothed prolongator P = (I - omega D^-1 A) P_tent, P_tent(i, aggregate(i)) = 1.
+    const double omega = options_.prolongator_weight / lambda;
+    CsrMatrix& P = L.P;
+    P.rows = m;
+    P.cols = static_cast<std::size_t>(count);
+    P.start.resize(m + 1);
+    P.col.clear();
+    P.val.clear();
+    P.start[0] = 0;
+    marker_.assign(P.cols, -1);
+    for (std::size_t i = 0; i < m; ++i) {
+      const int row_begin = static_cast<int>(P.col.size());
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(A.col[k]);
+        const double v = (j == i ? 1.0 : 0.0) - omega * A.val[k] / diag_[i];
+        const int c = aggregate_[j];
+        int& at = marker_[static_cast<std::size_t>(c)];
+        if (at < row_begin) {
+          at = static_cast<int>(P.col.size());
+          P.col.push_back(c);
+          P.val.push_back(v);
+        } else {
+          P.val[static_cast<std::size_t>(at)] += v;
+        }
+      }
+      P.start[i + 1] = static_cast<int>(P.col.size());
+    }
+    transpose(P, L.R);
+    multiply(A, view_of(P), L.AP, marker_);
+    const CsrView R = view_of(L.R), AP = view_of(L.AP);
+    Level& C = next_level();
+    multiply(R, AP, C.owned, marker_);
+    C.A = view_of(C.owned);
+  }
+  // Coarsest level: sparse LDL^T (symmetric, so its rows are its columns).
+  const CsrView& last = levels_[used_ - 1].A;
+  coarse_entries_.clear();
+  for (std::size_t i = 0; i < last.rows; ++i)
+    for (int k = last.start[i]; k < last.start[i + 1]; ++k) coarse_entries_.emplace_back(static_cast<int>(i), last.col[k], last.val[k]);
+  Eigen::SparseMatrix<double> coarse(static_cast<Eigen::Index>(last.rows), static_cast<Eigen::Index>(last.rows));
+  coarse.setFromTriplets(coarse_entries_.begin(), coarse_entries_.end());
+  coarse_.compute(coarse);
+  return coarse_.info() == Eigen::Success;
+}
+
+double AmgPreconditioner::operator_complexity() const {
+  if (used_ == 0) return 0.0;
+  double total = 0.0;
+  for (std::size_t l = 0; l < used_; ++l) total += static_cast<double>(levels_[l].A.nonzeros());
+  return total / static_cast<double>(levels_[0].A.nonzeros());
+}
+
+void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
+  const CsrView& A = L.A;
+  // Columns in another block read the values before the sweep, so blocks never race.
+  if (L.blocks > 1) L.old = x;
+  const double* old = L.blocks > 1 ? L.old.data() : x.data();
+  for_blocks(A.rows, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
+    auto relax = [&](std::size_t i) {
+      double s = b[static_cast<Eigen::Index>(i)];
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(A.col[k]);
+        s -= A.val[k] * ((j >= begin && j < end) ? x[static_cast<Eigen::Index>(j)] : old[j]);
+      }
+      x[static_cast<Eigen::Index>(i)] += s * L.inv_l1_diag[static_cast<Eigen::Index>(i)];
+    };
+    if (forward) {
+      for (std::size_t i = begin; i < end; ++i) relax(i);
+    } else {
+      for (std::size_t i = end; i-- > begin;) relax(i);
+    }
+  });
+}
+
+void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  const Level& L = levels_[level];
+  const std::size_t m = L.A.rows;
+  if (level + 1 == used_) {
+    x = coarse_.solve(b);
+    return;
+  }
+  x.setZero(static_cast<Eigen::Index>(m));
+  for (int s = 0; s < options_.sweeps; ++s) smooth(L, b, x, true);
+  L.r.resize(static_cast<Eigen::Index>(m));
+  for_rows(m, [&](std::size_t i) { L.r[static_cast<Eigen::Index>(i)] = b[static_cast<Eigen::Index>(i)] - row_times(L.A, i, x); });
+  const Level& C = levels_[level + 1];
+  const CsrView R = view_of(L.R), P = view_of(L.P);
+  C.b.resize(static_cast<Eigen::Index>(C.A.rows));
+  for_rows(C.A.rows, [&](std::size_t i) { C.b[static_cast<Eigen::Index>(i)] = row_times(R, i, L.r); });
+  cycle(level + 1, C.b, C.x);
+  for_rows(m, [&](std::size_t i) { x[static_cast<Eigen::Index>(i)] += row_times(P, i, C.x); });
+  for (int s = 0; s < options_.sweeps; ++s) smooth(L, b, x, false);
+}
+
+void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const { cycle(0, r, z); }
+
+CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
+                             int max_iterations, const AmgPreconditioner* preconditioner, CgWorkspace& w) {
+  CgSummary summary;
+  const std::size_t n = static_cast<std::size_t>(b.size());
+  const std::size_t blocks = static_cast<std::size_t>(std::max(1, thread_count()));
+  w.partial.assign(blocks, 0.0);
+  // Sums in block order: the same thread count gives the same bits.
+  auto blocked_sum = [&](auto&& term) {
+    for_blocks(n, blocks, [&](std::size_t blk, std::size_t begin, std::size_t end) {
+      double s = 0.0;
+      for (std::size_t i = begin; i < end; ++i) s += term(static_cast<Eigen::Index>(i));
+      w.partial[blk] = s;
+    });
+    double total = 0.0;
+    for (double s : w.partial) total += s;
+    return total;
+  };
+  w.r.resize(b.size());
+  w.z.resize(b.size());
+  w.p.resize(b.size());
+  w.q.resize(b.size());
+  if (preconditioner == nullptr) {
+    w.inv_diag.resize(b.size());
+    for_rows(n, [&](std::size_t i) {
+      const double d = diagonal_of(A, static_cast<Eigen::Index>(i));
+      w.inv_diag[static_cast<Eigen::Index>(i)] = d != 0.0 ? 1.0 / d : 1.0;
+    });
+  }
+  auto precondition = [&] {
+    if (preconditioner) {
+      preconditioner->apply(w.r, w.z);
+    } else {
+      for_rows(n, [&](std::size_t i) { w.z[static_cast<Eigen::Index>(i)] = w.r[static_cast<Eigen::Index>(i)] * w.inv_diag[static_cast<Eigen::Index>(i)]; });
+    }
+  };
+
+  const double b_norm2 = blocked_sum([&](Eigen::Index i) { return b[i] * b[i]; });
+  if (b_norm2 == 0.0) {
+    x.setZero(b.size());
+    summary.converged = true;
+    return summary;
+  }
+  const double threshold2 = tolerance * tolerance * b_norm2;
+  double r_norm2 = blocked_sum([&](Eigen::Index i) {
+    w.r[i] = b[i] - row_times(A, i, x);
+    return w.r[i] * w.r[i];
+  });
+  if (r_norm2 <= threshold2) {
+    summary.residual = std::sqrt(r_norm2 / b_norm2);
+    summary.converged = true;
+    return summary;
+  }
+  precondition();
+  w.p = w.z;
+  double rz = blocked_sum([&](Eigen::Index i) { return w.r[i] * w.z[i]; });
+  for (int it = 1; it <= max_iterations; ++it) {
+    const double pq = blocked_sum([&](Eigen::Index i) {
+      w.q[i] = row_times(A, i, w.p);
+      return w.p[i] * w.q[i];
+    });
+    if (!(pq > 0.0)) break;  // not positive definite along p: a breakdown the caller reports
+    const double alpha = rz / pq;
+    r_norm2 = blocked_sum([&](Eigen::Index i) {
+      x[i] += alpha * w.p[i];
+      w.r[i] -= alpha * w.q[i];
+      return w.r[i] * w.r[i];
+    });
+    summary.iterations = it;
+    if (r_norm2 <= threshold2) {
+      summary.converged = true;
+      break;
+    }
+    precondition();
+    const double rz_new = blocked_sum([&](Eigen::Index i) { return w.r[i] * w.z[i]; });
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for_rows(n, [&](std::size_t i) {
+      const Eigen::Index k = static_cast<Eigen::Index>(i);
+      w.p[k] = w.z[k] + beta * w.p[k];
+    });
+  }
+  summary.residual = std::sqrt(r_norm2 / b_norm2);
+  return summary;
+}
+
+}  // namespace slosh::engine

@@ -1,0 +1,117 @@
+#pragma once
+// Smoothed-aggregation algebraic multigrid (Vanek, Mandel & Brezina 1996) as a preconditioner for
+// the pressure Poisson matrix, and the preconditioned conjugate gradient that uses it.
+//
+// Why: with Jacobi, CG's iterations grow as 1/l0 (the condition number of a Laplacian grows as
+// 1/l0^2): 206 per step at l0 = 0.005 m and 445 at 0.0025 m in the 2D tank, 83 % of the step.
+// One V-cycle costs about four matrix-vector products and keeps the iteration count nearly flat
+// as the resolution grows, which is what a cost per particle-step independent of the particle
+// count needs.
+//
+// The hierarchy is rebuilt every step (the matrix changes as particles move; the setup costs a few
+// products, far less than the solve it saves). Smoother: l1 hybrid Gauss-Seidel (Baker, Falgout,
+// Kolev & Yang 2011): Gauss-Seidel inside one contiguous block of rows per thread, Jacobi with the
+// l1 row sum added to the diagonal across blocks, forward before the coarse correction and backward
+// after it, so the V-cycle is symmetric (CG needs that) and convergent whatever the block split,
+// and a run with a fixed thread count is bit-for-bit repeatable. Coarsest level: sparse LDL^T.
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <cstddef>
+#include <vector>
+
+namespace slosh::engine {
+
+using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+struct AmgOptions {
+  // Strength of connection: j is a strong neighbour of i when |a_ij| >= theta sqrt(a_ii a_jj).
+  // 0.08 is the usual choice for 2D/3D Laplacians (Vanek et al.); with MPS weights w = re/r - 1 it
+  // drops only the pairs near the edge of the support.
+  double strength_threshold = 0.08;
+  // Levels stop coarsening below this many rows; the last is solved directly (its LDL^T costs less
+  // than one fine-level smoothing sweep at this size).
+  int coarse_rows = 400;
+  int max_levels = 12;
+  // Prolongator smoothing weight, as a fraction of 1 / lambda_max(D^-1 A): 4/3 is the choice that
+  // minimises the energy of the smoothed basis for the model Laplacian (Vanek et al.).
+  double prolongator_weight = 4.0 / 3.0;
+  int sweeps = 1;  // Gauss-Seidel sweeps before and after the coarse correction
+  // Rows per Gauss-Seidel block below which a level runs in one block (parallel start-up would cost
+  // more than the sweep).
+  std::size_t rows_per_block = 4096;
+};
+
+// Compressed sparse rows owned by a level (capacity kept between builds: a rebuild allocates
+// only when a level grows).
+struct CsrMatrix {
+  std::size_t rows = 0, cols = 0;
+  std::vector<int> start;  // rows + 1 offsets
+  std::vector<int> col;
+  std::vector<double> val;
+};
+
+// A read-only view of compressed rows: the fine matrix (Eigen's storage) or a level's own.
+struct CsrView {
+  std::size_t rows = 0, cols = 0;
+  const int* start = nullptr;
+  const int* col = nullptr;
+  const double* val = nullptr;
+  std::size_t nonzeros() const { return rows ? static_cast<std::size_t>(start[rows]) : 0; }
+};
+
+class AmgPreconditioner {
+ public:
+  explicit AmgPreconditioner(AmgOptions options = {}) : options_(options) {}
+
+  // Builds the hierarchy for A (symmetric positive definite, compressed rows, diagonal present).
+  // A must stay alive and unchanged while apply() is used. Returns false when A cannot be
+  // handled (a non-positive diagonal, a singular coarsest level); the caller falls back.
+  bool build(const SparseRows& A);
+  // z = M^-1 r: one symmetric V-cycle. z is resized.
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+
+  int levels() const { return static_cast<int>(used_); }
+  std::size_t rows(int level) const { return levels_[static_cast<std::size_t>(level)].A.rows; }
+  // Sum over levels of non-zeros, over the fine level's: the V-cycle's cost in fine products.
+  double operator_complexity() const;
+
+ private:
+  struct Level {
+    CsrView A;             // this level's operator (level 0: the caller's matrix)
+    CsrMatrix owned;       // storage of A below level 0
+    CsrMatrix P, R, AP;    // prolongation from the next level (rows: this level), P^T, and A P
+    Eigen::VectorXd inv_l1_diag;  // 1 / (a_ii + sum over other blocks' columns |a_ij|)
+    std::size_t blocks = 1;
+    mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level
+  };
+  void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
+  void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+
+  AmgOptions options_;
+  std::vector<Level> levels_;  // the first used_ are this build's
+  std::size_t used_ = 0;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
+  // Setup scratch, kept between builds.
+  std::vector<int> aggregate_, first_pass_, strong_begin_, strong_, marker_;
+  std::vector<double> diag_;
+  std::vector<Eigen::Triplet<double>> coarse_entries_;
+};
+
+struct CgSummary {
+  int iterations = 0;
+  double residual = 0.0;  // |b - A x| / |b| (recursive residual, as Eigen's CG reports it)
+  bool converged = false;
+};
+
+struct CgWorkspace {
+  Eigen::VectorXd r, z, p, q, inv_diag;
+  std::vector<double> partial;  // per-block partial sums
+};
+
+// Preconditioned CG on compressed rows, parallel through the project's seam, warm-started from x.
+// preconditioner == nullptr: Jacobi. Stops when |r| <= tolerance |b|.
+CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
+                             int max_iterations, const AmgPreconditioner* preconditioner, CgWorkspace& work);
+
+}  // namespace slosh::engine

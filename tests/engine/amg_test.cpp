@@ -1,0 +1,148 @@
+#include "engine/amg.hpp"
+
+#include <catch2/catch.hpp>
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace slosh::engine;
+
+namespace {
+
+// The 5-point Laplacian on an n x n grid with Dirichlet values outside (the PPE's shape: a
+// positive-definite M-matrix whose rows next to the boundary are diagonally dominant).
+SparseRows grid_laplacian(int n) {
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [n](int i, int j) { return i * n + j; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      t.emplace_back(id(i, j), id(i, j), 4.0);
+      if (i > 0) t.emplace_back(id(i, j), id(i - 1, j), -1.0);
+      if (i + 1 < n) t.emplace_back(id(i, j), id(i + 1, j), -1.0);
+      if (j > 0) t.emplace_back(id(i, j), id(i, j - 1), -1.0);
+      if (j + 1 < n) t.emplace_back(id(i, j), id(i, j + 1), -1.0);
+    }
+  SparseRows A(n * n, n * n);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+// The MPS Laplacian's stencil: weights w = re/r - 1 to every lattice neighbour within re = 2.1 l0
+// (l0 = 1), on an n x n block held at zero on its top row (the free surface).
+SparseRows mps_laplacian(int n) {
+  const double re = 2.1;
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [n](int i, int j) { return i * n + j; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      double diag = 0.0;
+      for (int di = -2; di <= 2; ++di)
+        for (int dj = -2; dj <= 2; ++dj) {
+          const double r = std::hypot(di, dj);
+          if ((di == 0 && dj == 0) || r >= re) continue;
+          const double w = re / r - 1.0;
+          const int ii = i + di, jj = j + dj;
+          if (jj < 0 || jj >= n || ii < 0) continue;  // side and bottom walls: no neighbour (Neumann)
+          diag += w;
+          if (ii >= n) continue;  // above the surface: P = 0 (Dirichlet), diagonal only
+          t.emplace_back(id(i, j), id(ii, jj), -w);
+        }
+      t.emplace_back(id(i, j), id(i, j), diag);
+    }
+  SparseRows A(n * n, n * n);
+  A.setFromTriplets(t.begin(), t.end());
+  A.makeCompressed();
+  return A;
+}
+
+Eigen::VectorXd random_vector(Eigen::Index n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd v(n);
+  for (Eigen::Index i = 0; i < n; ++i) v[i] = u(gen);
+  return v;
+}
+
+struct Solve {
+  CgSummary summary;
+  Eigen::VectorXd x;
+  double true_residual;
+};
+
+Solve solve(const SparseRows& A, bool amg, double tolerance = 1e-8) {
+  const Eigen::VectorXd exact = random_vector(A.rows(), 7);
+  const Eigen::VectorXd b = A * exact;
+  AmgPreconditioner M;
+  if (amg) REQUIRE(M.build(A));
+  CgWorkspace work;
+  Solve s;
+  s.x = Eigen::VectorXd::Zero(A.rows());
+  s.summary = conjugate_gradient(A, b, s.x, tolerance, 5000, amg ? &M : nullptr, work);
+  s.true_residual = (b - A * s.x).norm() / b.norm();
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("AMG-preconditioned CG reaches the requested residual on a Dirichlet Laplacian", "[amg]") {
+  for (const SparseRows& A : {grid_laplacian(64), mps_laplacian(60)}) {
+    const Solve s = solve(A, true, 1e-10);
+    CHECK(s.summary.converged);
+    // The recursive residual CG stops on and the true one agree to round-off.
+    CHECK(s.true_residual <= 1.01e-10);
+    CHECK(std::abs(s.true_residual - s.summary.residual) < 1e-12);
+  }
+}
+
+TEST_CASE("The V-cycle is a symmetric positive-definite operator", "[amg]") {
+  const SparseRows A = mps_laplacian(70);
+  AmgPreconditioner M;
+  REQUIRE(M.build(A));
+  REQUIRE(M.levels() >= 2);  // 4,900 rows: at least one coarse level below the fine one
+  const Eigen::VectorXd u = random_vector(A.rows(), 1), v = random_vector(A.rows(), 2);
+  Eigen::VectorXd Mu, Mv;
+  M.apply(u, Mu);
+  M.apply(v, Mv);
+  // CG needs v^T M u = u^T M v; the forward/backward smoothing pair gives it to round-off.
+  CHECK(std::abs(v.dot(Mu) - u.dot(Mv)) <= 1e-12 * std::abs(v.dot(Mu)) + 1e-14);
+  CHECK(u.dot(Mu) > 0.0);
+  CHECK(v.dot(Mv) > 0.0);
+}
+
+TEST_CASE("AMG iterations stay nearly flat as the grid is refined; Jacobi's grow as 1/h", "[amg]") {
+  const Solve coarse = solve(grid_laplacian(64), true), fine = solve(grid_laplacian(256), true);
+  const Solve coarse_j = solve(grid_laplacian(64), false), fine_j = solve(grid_laplacian(256), false);
+  REQUIRE(coarse.summary.converged);
+  REQUIRE(fine.summary.converged);
+  REQUIRE(fine_j.summary.converged);
+  INFO("AMG " << coarse.summary.iterations << " -> " << fine.summary.iterations << ", Jacobi "
+              << coarse_j.summary.iterations << " -> " << fine_j.summary.iterations);
+  // Four times the resolution (16x the unknowns): CG with Jacobi needs about 4x the iterations (the
+  // condition number grows as 1/h^2); a multigrid preconditioner must not grow by more than half.
+  CHECK(fine.summary.iterations <= 1.5 * coarse.summary.iterations);
+  CHECK(fine_j.summary.iterations >= 3.0 * coarse_j.summary.iterations);
+  CHECK(fine.summary.iterations * 10 < fine_j.summary.iterations);
+}
+
+TEST_CASE("AMG-CG is bit-for-bit repeatable with a fixed thread count and converges with any", "[amg]") {
+  const SparseRows A = mps_laplacian(90);  // 8,100 rows: two smoother blocks with two threads
+  const int threads = omp_get_max_threads();
+  const Solve first = solve(A, true), second = solve(A, true);
+  CHECK(first.summary.iterations == second.summary.iterations);
+  CHECK((first.x.array() == second.x.array()).all());
+  omp_set_num_threads(1);
+  const Solve serial = solve(A, true);
+  omp_set_num_threads(threads);
+  CHECK(serial.summary.converged);
+  CHECK(serial.true_residual <= 1.01e-8);
+}
+
+TEST_CASE("AMG refuses a matrix with a non-positive diagonal", "[amg]") {
+  SparseRows A = grid_laplacian(8);
+  A.coeffRef(5, 5) = 0.0;
+  AmgPreconditioner M;
+  CHECK_FALSE(M.build(A));
+}
