@@ -38,14 +38,20 @@ output::Frame make_frame(const engine::Simulation<D>& sim) {
   const std::size_t n = p.size();
   f.position.assign(3 * n, 0.0);
   f.velocity.assign(3 * n, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
+  // Rows in seed order (the particle's id): the engine's memory order changes when it sorts.
+  f.pressure.assign(n, 0.0);
+  f.type.assign(n, 0);
+  f.free_surface.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t row = p.id[i];
     for (int a = 0; a < D; ++a) {
-      f.position[3 * i + a] = p.position[i][a];
-      f.velocity[3 * i + a] = p.velocity[i][a];
+      f.position[3 * row + a] = p.position[i][a];
+      f.velocity[3 * row + a] = p.velocity[i][a];
     }
-  f.pressure = p.pressure;
-  f.type = p.type;
-  f.free_surface = p.is_surface;
+    f.pressure[row] = p.pressure[i];
+    f.type[row] = p.type[i];
+    f.free_surface[row] = p.is_surface[i];
+  }
   for (std::size_t w = 0; w < sim.walls().size(); ++w) {
     const engine::RigidState& st = sim.walls().state(w);
     for (int r = 0; r < 3; ++r)
@@ -307,10 +313,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("neighbour_list_rebuilds", std::to_string(rebuilds));
   field("wall_queries", std::to_string(sim.wall_query_totals().queries));
   field("wall_queries_skipped", std::to_string(sim.wall_query_totals().skipped));
-  field("phase_seconds", fmt::format("{{\"neighbours\": {}, \"wall_queries\": {}, \"wall_terms\": {}, \"explicit\": {}, \"collision\": {}, "
+  field("phase_seconds", fmt::format("{{\"reorder\": {}, \"neighbours\": {}, \"wall_queries\": {}, \"wall_terms\": {}, \"explicit\": {}, \"collision\": {}, "
                                      "\"operators\": {}, \"ppe_assembly\": {}, \"ppe_setup\": {}, \"ppe_solve\": {}, \"correction\": {}, \"guard\": {}, "
                                      "\"checks\": {}, \"output\": {}}}",
-                                     json_number(pt.neighbours), json_number(pt.wall_queries), json_number(pt.wall_terms),
+                                     json_number(pt.reorder), json_number(pt.neighbours), json_number(pt.wall_queries), json_number(pt.wall_terms),
                                      json_number(pt.explicit_terms), json_number(pt.collision), json_number(pt.operators),
                                      json_number(pt.ppe_assembly), json_number(pt.ppe_setup), json_number(pt.ppe_solve), json_number(pt.correction),
                                      json_number(pt.guard), json_number(pt.checks), json_number(output_seconds)));

@@ -41,6 +41,10 @@ struct ModelOptions {
   // close packing starts at the reference density but leaves gaps of up to one spacing along walls
   // that its rows do not fit (1.5 % of the particles missing in the 2D tank at l0 = 0.01 m).
   Packing seed_packing = Packing::lattice;
+  // Steps between sorts of the particles along a Morton (Z-order) curve of neighbour cells, so
+  // that neighbours sit close in memory; 0 never sorts. Physical results do not depend on it
+  // (tested to round-off); the order of sums does.
+  int reorder_interval = 20;
   double dt_max = 0.0;        // s, upper bound of dt; 0 = C l0 / sqrt(2 g H) with H the initial fluid height
   double viscous_dt_ratio = 0.125;  // dt <= ratio l0^2 / nu (explicit diffusion limit)
 

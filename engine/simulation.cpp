@@ -27,6 +27,10 @@ Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> parti
   domain_hi_ = hi + Vec<D>::Constant(margin);
   grid_.setup(domain_lo_, domain_hi_, model_.list_radius);
   contacts_.resize(particles_.size());
+  if (particles_.id.size() != particles_.size()) {  // a set filled field by field: ids are the seed order
+    particles_.id.resize(particles_.size());
+    for (std::size_t i = 0; i < particles_.size(); ++i) particles_.id[i] = static_cast<std::uint32_t>(i);
+  }
   contacts_.invalidate();
   query_walls(particles_.position);
 }
@@ -46,6 +50,70 @@ void Simulation<D>::build_neighbours() {
   build_neighbour_list(grid_, particles_.position, model_.list_radius, list_);
   remove_pairs_across_walls(particles_.position, contacts_, list_, list_scratch_);
   list_positions_ = particles_.position;
+}
+
+namespace {
+// Spreads the low 32 (2D) or 21 (3D) bits of v so that D codes interleave into one Morton key.
+std::uint64_t spread_bits(std::uint64_t v, int dimension) {
+  if (dimension == 2) {
+    v &= 0xffffffffULL;
+    v = (v | (v << 16)) & 0x0000ffff0000ffffULL;
+    v = (v | (v << 8)) & 0x00ff00ff00ff00ffULL;
+    v = (v | (v << 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    v = (v | (v << 2)) & 0x3333333333333333ULL;
+    v = (v | (v << 1)) & 0x5555555555555555ULL;
+    return v;
+  }
+  v &= 0x1fffffULL;
+  v = (v | (v << 32)) & 0x1f00000000ffffULL;
+  v = (v | (v << 16)) & 0x1f0000ff0000ffULL;
+  v = (v | (v << 8)) & 0x100f00f00f00f00fULL;
+  v = (v | (v << 4)) & 0x10c30c30c30c30c3ULL;
+  v = (v | (v << 2)) & 0x1249249249249249ULL;
+  return v;
+}
+
+template <class T>
+void permute(std::vector<T>& field, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(field.size());
+  parallel_for(field.size(), [&](std::size_t i) { scratch[i] = field[order[i]]; });
+  field.swap(scratch);
+}
+}  // namespace
+
+template <int D>
+void Simulation<D>::reorder() {
+  ScopedTimer t(times_.reorder);
+  const std::size_t n = particles_.size();
+  auto& p = particles_;
+  const double cell = model_.list_radius;
+  const std::uint64_t max_cell = D == 2 ? 0xffffffffULL : 0x1fffffULL;
+  sort_key_.resize(n);
+  parallel_for(n, [&](std::size_t i) {
+    std::uint64_t key = 0;
+    for (int a = 0; a < D; ++a) {
+      const double c = std::floor((p.position[i][a] - domain_lo_[a]) / cell);
+      const std::uint64_t k = c <= 0.0 ? 0 : std::min<std::uint64_t>(static_cast<std::uint64_t>(c), max_cell);
+      key |= spread_bits(k, D) << a;
+    }
+    sort_key_[i] = key;
+  });
+  order_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
+  // Ties (one cell) keep the seed order: the sort is a function of the state alone.
+  std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return sort_key_[a] != sort_key_[b] ? sort_key_[a] < sort_key_[b] : p.id[a] < p.id[b];
+  });
+  permute(p.position, order_, scratch_vec_);
+  permute(p.velocity, order_, scratch_vec_);
+  permute(p.pressure, order_, scratch_double_);
+  permute(p.number_density, order_, scratch_double_);
+  permute(p.type, order_, scratch_u8_);
+  permute(p.is_surface, order_, scratch_u8_);
+  permute(p.id, order_, scratch_u32_);
+  // Wall contacts are a function of the positions and the walls' pose: query them again.
+  contacts_.invalidate();
+  query_walls(p.position);
 }
 
 template <int D>
@@ -70,7 +138,9 @@ StepReport Simulation<D>::step(double dt_limit) {
   if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::end_time; }
   report.dt = dt;
 
-  // 2. Neighbours at r^n; wall contacts at r^n come from the end of the previous step.
+  // 2. Neighbours at r^n (every few steps after sorting the particles along the curve); wall
+  // contacts at r^n come from the end of the previous step.
+  if (o.reorder_interval > 0 && steps_ % static_cast<std::size_t>(o.reorder_interval) == 0) reorder();
   build_neighbours();
   old_position_ = pos;
   const Vec<D> g = model_.gravity;
@@ -217,7 +287,7 @@ void Simulation<D>::check_state(StepReport& report) const {
   if (bad.first + bad.second == 0) return;
   for (std::size_t i = 0; i < pos.size(); ++i) {
     if (finite(i) && inside(i)) continue;
-    report.problem = fmt::format("particle {} at ({}) with velocity ({}) m/s and pressure {} Pa {} in step {} (t = {:.6f} s){}", i,
+    report.problem = fmt::format("particle {} at ({}) with velocity ({}) m/s and pressure {} Pa {} in step {} (t = {:.6f} s){}", particles_.id[i],
                                  fmt::join(pos[i].data(), pos[i].data() + D, ", "), fmt::join(vel[i].data(), vel[i].data() + D, ", "),
                                  particles_.pressure[i], finite(i) ? "left the domain" : "became non-finite", steps_ + 1, time_,
                                  report.ppe.converged ? "" : "; the pressure solve did not converge in this step");

@@ -21,9 +21,10 @@ namespace slosh::engine {
 
 struct PhaseTimes {  // s, accumulated over the run
   double neighbours = 0, wall_queries = 0, wall_terms = 0, explicit_terms = 0, collision = 0;
+  double reorder = 0;
   double operators = 0, ppe_assembly = 0, ppe_setup = 0, ppe_solve = 0, correction = 0, guard = 0, checks = 0;
   double total() const {
-    return neighbours + wall_queries + wall_terms + explicit_terms + collision + operators + ppe_assembly + ppe_setup + ppe_solve +
+    return reorder + neighbours + wall_queries + wall_terms + explicit_terms + collision + operators + ppe_assembly + ppe_setup + ppe_solve +
            correction + guard + checks;
   }
 };
@@ -67,6 +68,7 @@ class Simulation {
  private:
   void query_walls(const std::vector<Vec<D>>& positions);
   void build_neighbours();
+  void reorder();  // sorts the particles along a Morton curve of list-radius cells
   void check_state(StepReport& report) const;
 
   Model<D> model_;
@@ -91,6 +93,11 @@ class Simulation {
   std::vector<double> divergence_;
   std::vector<int> count_;
   std::vector<int> list_scratch_;
+  std::vector<std::uint64_t> sort_key_;
+  std::vector<std::uint32_t> order_, scratch_u32_;
+  std::vector<Vec<D>> scratch_vec_;
+  std::vector<double> scratch_double_;
+  std::vector<std::uint8_t> scratch_u8_;
 };
 
 }  // namespace slosh::engine

@@ -384,6 +384,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     engine::ModelOptions& o = scene.model;
     o.re_ratio = m.number("re_ratio", o.re_ratio);
     o.neighbour_skin = m.number("neighbour_skin", o.neighbour_skin);
+    o.reorder_interval = m.integer("reorder_interval", o.reorder_interval);
     o.courant = m.number("courant", o.courant);
     {
       const std::string rp = m.choice("reference_packing", "auto", {"auto", "close_packed", "lattice"});

@@ -41,7 +41,9 @@ struct RunResult {
   bool finite = true;
   double profile_rms = 0;           // Pa, rms of P - rho g (surface - y) over non-surface particles at the end
   double surface_level = 0;         // m, mean height of the surface particles away from the side walls, at the end
-  std::vector<double> final_positions;
+  std::vector<double> final_positions;  // m, x y per particle in seed-id order
+  std::vector<double> final_pressures;  // Pa, seed-id order
+  std::vector<std::uint32_t> final_memory_order;  // seed ids in the engine's memory order
 };
 
 RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
@@ -73,10 +75,14 @@ RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
   r.surface_level = level_count ? level_sum / level_count : 0.0;
   double sq = 0;
   int count = 0;
+  r.final_positions.assign(2 * p.size(), 0.0);
+  r.final_pressures.assign(p.size(), 0.0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     r.finite &= p.position[i].allFinite() && std::isfinite(p.pressure[i]);
-    r.final_positions.push_back(p.position[i].x());
-    r.final_positions.push_back(p.position[i].y());
+    r.final_positions[2 * p.id[i]] = p.position[i].x();  // by seed id: independent of memory order
+    r.final_positions[2 * p.id[i] + 1] = p.position[i].y();
+    r.final_pressures[p.id[i]] = p.pressure[i];
+    r.final_memory_order.push_back(p.id[i]);
     if (p.is_surface[i]) continue;
     const double expected = 1000.0 * 9.81 * (r.surface_level - p.position[i].y());
     sq += (p.pressure[i] - expected) * (p.pressure[i] - expected);
@@ -115,6 +121,31 @@ TEST_CASE("a run repeated with the same thread count is bit-for-bit identical", 
   const RunResult a = run_small_tank("", 200), b = run_small_tank("", 200);
   REQUIRE(a.final_positions.size() == b.final_positions.size());
   CHECK(a.final_positions == b.final_positions);
+}
+
+TEST_CASE("sorting particles along the space-filling curve leaves the physics unchanged", "[slow][reorder]") {
+  // The PPE solved far below round-off of the state (1e-13 relative residual) so that the only
+  // difference left between the runs is the order of floating-point sums.
+  const std::string tight = "[model]\nppe_tolerance = 1e-13\nppe_max_iterations = 5000\n";
+  const RunResult plain = run_small_tank(tight + "reorder_interval = 0\n", 150);
+  const RunResult sorted = run_small_tank(tight + "reorder_interval = 7\n", 150);
+  REQUIRE(plain.final_positions.size() == sorted.final_positions.size());
+  double dx = 0, dp = 0, pmax = 0;
+  for (std::size_t k = 0; k < plain.final_positions.size(); ++k)
+    dx = std::max(dx, std::abs(plain.final_positions[k] - sorted.final_positions[k]));
+  for (std::size_t k = 0; k < plain.final_pressures.size(); ++k) {
+    dp = std::max(dp, std::abs(plain.final_pressures[k] - sorted.final_pressures[k]));
+    pmax = std::max(pmax, std::abs(plain.final_pressures[k]));
+  }
+  // Round-off: 1e-16 relative per operation, grown by 150 steps of a nearly linear flow, stays many
+  // orders below l0 = 0.01 m; a wrong permutation (a field left unsorted) moves particles by l0.
+  constexpr double kPositionRoundOff = 1e-12;  // m
+  constexpr double kPressureRoundOff = 1e-8;   // relative to the largest pressure
+  INFO("largest position difference " << dx << " m, pressure " << dp << " Pa of " << pmax);
+  CHECK(dx <= kPositionRoundOff);
+  CHECK(dp <= kPressureRoundOff * pmax);
+  // The sort really changed the memory order (otherwise this test could not fail).
+  CHECK(plain.final_memory_order != sorted.final_memory_order);
 }
 
 TEST_CASE("physics terms switched off still give a stable tank at rest", "[slow][hydrostatic]") {
