@@ -32,3 +32,7 @@ add_test(NAME cli_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render.sh 
 add_test(NAME moving_tanks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/moving_tanks.sh $<TARGET_FILE:slosh>)
 add_test(NAME corner_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corner_study_check.sh $<TARGET_FILE:slosh>)
 set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases moving_tanks corner_study PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
+# Speed against error (issue #7): the report tool at --quick size.
+add_test(NAME speed_report_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/speed_report_quick.sh $<TARGET_FILE:slosh>)
+set_tests_properties(speed_report_quick PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 120)
