@@ -33,6 +33,8 @@ add_test(NAME moving_tanks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/moving_t
 add_test(NAME corner_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corner_study_check.sh $<TARGET_FILE:slosh>)
 set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases moving_tanks corner_study PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
-# Speed against error (issue #7): the report tool at --quick size.
+# Speed against error (issue #7): the report tool at --quick size, and the micro-benchmarks
+# (tests/bench) with their smoke test.
 add_test(NAME speed_report_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/speed_report_quick.sh $<TARGET_FILE:slosh>)
 set_tests_properties(speed_report_quick PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 120)
+add_subdirectory(bench)
