@@ -218,6 +218,7 @@ def main():
             for r in tr:
                 ax.annotate(f"l0 = {r['l0_m']:g}", (r["wall_time_s"], r["error"]), textcoords="offset points", xytext=(5, 4),
                             fontsize=8)
+        ax.margins(0.15)  # room for the l0 labels at the ends
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel("relative error")
         ax.set_title(f"{case}: error against wall time")
