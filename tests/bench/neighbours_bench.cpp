@@ -47,7 +47,7 @@ void cell_grid_build(benchmark::State& state, std::size_t particles, int threads
   if (grid.sorted != b.grid.sorted) fail(state, "the rebuilt cell list differs from the fixture's");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
 }
 
@@ -99,7 +99,7 @@ void neighbour_list(benchmark::State& state, std::size_t particles, int threads,
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
   state.counters["pairs_per_particle"] = static_cast<double>(list.index.size()) / static_cast<double>(b.position.size());
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
   if (brute > 0.0) {
     state.counters["brute_force_s"] = brute;

@@ -71,7 +71,7 @@ void operator_pass(benchmark::State& state, Operator op, std::size_t particles, 
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
 }
 

@@ -79,7 +79,7 @@ void ppe_assembly(benchmark::State& state, std::size_t particles, int threads) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.unknowns));
   state.counters["unknowns"] = static_cast<double>(r.unknowns);
   state.counters["nonzeros_per_row"] = static_cast<double>(solver.matrix().nonZeros()) / static_cast<double>(r.unknowns);
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / (total / static_cast<double>(state.iterations()));
 }
 
@@ -114,10 +114,10 @@ void ppe_solve(benchmark::State& state, const PpeCase& c, std::size_t particles,
   if (r.retried) fail(state, std::string(c.name) + " needed the engine's retry with another preconditioner");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.unknowns));
   state.counters["unknowns"] = static_cast<double>(r.unknowns);
-  state.counters["iterations"] = r.iterations;
+  state.counters["ppe_iterations"] = r.iterations;
   state.counters["residual"] = r.residual;
   state.counters["s_per_iteration"] = total / static_cast<double>(state.iterations()) / std::max(r.iterations, 1);
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / (total / static_cast<double>(state.iterations()));
 }
 

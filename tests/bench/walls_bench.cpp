@@ -19,9 +19,10 @@ namespace {
 // The glass, its model and the fluid in it. The fluid is the scene's lattice (spacing l0, points at
 // lo + (i + 1/2) l0 over the glass's bounding box, below the fill height) flood-filled from the
 // glass's axis through points outside the solid, less the points within l0/2 of the glass: the
-// cavity that seed_fluid's vessel rule finds, without its cost here (its rays across the whole
-// glass gather every triangle: a minute at l0 = 2 mm). The 3 mm glass wall is thicker than l0, so
-// no lattice step crosses it.
+// cavity that seed_fluid's vessel rule finds (6,868 particles against its 7,136, which also keep
+// the points within l0/2 whose cell lies mostly in the fluid), without its cost (its rays across
+// the whole glass gather every triangle: a minute at l0 = 2 mm). The 3 mm glass wall is thicker
+// than l0, so no lattice step crosses it.
 struct Glass {
   engine::Model<3> model;
   engine::WallSet<3> walls;
@@ -131,7 +132,7 @@ void wall_pass(benchmark::State& state, bool filter, int threads) {
   state.counters["triangles"] = static_cast<double>(glass.walls.index(0).primitive_count());
   state.counters["queries_per_pass"] = static_cast<double>(stats.queries);
   state.counters["queries_per_second"] = benchmark::Counter(static_cast<double>(stats.queries * state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;
   if (no_filter > 0.0) state.counters["speedup_vs_no_filter"] = no_filter / per_call;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
 }
