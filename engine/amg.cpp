@@ -153,19 +153,40 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     }
     if (m <= static_cast<std::size_t>(options_.coarse_rows) || used_ >= static_cast<std::size_t>(options_.max_levels)) break;
 
-    // Strong connections, and the Gershgorin bound of lambda_max(D^-1 A).
+    // Strong connections: |a_ij| >= theta sqrt(m_i m_j), m_i the largest off-diagonal of row i (the
+    // MPS stencil is wide: in 3D 30 neighbours share the diagonal, so a test against the diagonal
+    // would find none strong). The filtered matrix A_F keeps the strong entries and lumps the weak
+    // ones into its diagonal; it smooths the prolongator, so P and the coarse operators stay
+    // sparse. lambda: the Gershgorin bound of lambda_max(D_F^-1 A_F).
+    row_max_.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      double top = 0.0;
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+        if (static_cast<std::size_t>(A.col[k]) != i) top = std::max(top, std::abs(A.val[k]));
+      row_max_[i] = top;
+    }
     strong_begin_.assign(m + 1, 0);
     strong_.clear();
+    strong_value_.clear();
+    filtered_diag_.resize(m);
     const double theta = options_.strength_threshold;
     double lambda = 0.0;
     for (std::size_t i = 0; i < m; ++i) {
-      double row_sum = 0.0;
+      double d = diag_[i], off = 0.0;
       for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
         const std::size_t j = static_cast<std::size_t>(A.col[k]);
-        row_sum += std::abs(A.val[k]);
-        if (j != i && std::abs(A.val[k]) >= theta * std::sqrt(diag_[i] * diag_[j])) strong_.push_back(A.col[k]);
+        if (j == i) continue;
+        if (std::abs(A.val[k]) >= theta * std::sqrt(row_max_[i] * row_max_[j])) {
+          strong_.push_back(A.col[k]);
+          strong_value_.push_back(A.val[k]);
+          off += std::abs(A.val[k]);
+        } else {
+          d += A.val[k];
+        }
       }
-      lambda = std::max(lambda, row_sum / diag_[i]);
+      if (!(d > 0.0)) d = diag_[i];  // lumping would empty the diagonal: keep the unfiltered one
+      filtered_diag_[i] = d;
+      lambda = std::max(lambda, 1.0 + off / d);
       strong_begin_[i + 1] = static_cast<int>(strong_.size());
     }
 
@@ -204,7 +225,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     }
     if (static_cast<double>(count) > kStallRatio * static_cast<double>(m)) break;
 
-    // Smoothed prolongator P = (I - omega D^-1 A) P_tent, P_tent(i, aggregate(i)) = 1.
+    // Smoothed prolongator P = (I - omega D_F^-1 A_F) P_tent, P_tent(i, aggregate(i)) = 1.
     const double omega = options_.prolongator_weight / lambda;
     CsrMatrix& P = L.P;
     P.rows = m;
@@ -216,10 +237,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     marker_.assign(P.cols, -1);
     for (std::size_t i = 0; i < m; ++i) {
       const int row_begin = static_cast<int>(P.col.size());
-      for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
-        const std::size_t j = static_cast<std::size_t>(A.col[k]);
-        const double v = (j == i ? 1.0 : 0.0) - omega * A.val[k] / diag_[i];
-        const int c = aggregate_[j];
+      auto add = [&](int c, double v) {
         int& at = marker_[static_cast<std::size_t>(c)];
         if (at < row_begin) {
           at = static_cast<int>(P.col.size());
@@ -228,7 +246,11 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         } else {
           P.val[static_cast<std::size_t>(at)] += v;
         }
-      }
+      };
+      add(aggregate_[i], 1.0 - omega);  // (1 - omega d_F / d_F) on the own aggregate
+      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k)
+        add(aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])],
+            -omega * strong_value_[static_cast<std::size_t>(k)] / filtered_diag_[i]);
       P.start[i + 1] = static_cast<int>(P.col.size());
     }
     transpose(P, L.R);

@@ -25,10 +25,14 @@ namespace slosh::engine {
 using SparseRows = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 struct AmgOptions {
-  // Strength of connection: j is a strong neighbour of i when |a_ij| >= theta sqrt(a_ii a_jj).
-  // 0.08 is the usual choice for 2D/3D Laplacians (Vanek et al.); with MPS weights w = re/r - 1 it
-  // drops only the pairs near the edge of the support.
-  double strength_threshold = 0.08;
+  // Strength of connection: j is a strong neighbour of i when |a_ij| >= theta sqrt(m_i m_j), m the
+  // rows' largest off-diagonal magnitudes. With MPS weights w = re/r - 1 (re = 2.1 l0) and theta =
+  // 0.5, pairs closer than about 1.35 l0 are strong: the 4 nearest in 2D, 6 in 3D on a lattice.
+  // Measured (tests/bench, one thread): against the diagonal-based test of Vanek et al. (theta
+  // 0.08 sqrt(a_ii a_jj)), which finds no strong pair in 3D (30 neighbours share the diagonal),
+  // the 3D solve at 10k unknowns fell from 2.9 s to 34 ms; theta = 0.25 (8 / 18 strong) built
+  // costlier levels for the same iterations.
+  double strength_threshold = 0.5;
   // Levels stop coarsening below this many rows; the last is solved directly (its LDL^T costs less
   // than one fine-level smoothing sweep at this size).
   int coarse_rows = 400;
@@ -94,7 +98,7 @@ class AmgPreconditioner {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
   std::vector<int> aggregate_, first_pass_, strong_begin_, strong_, marker_;
-  std::vector<double> diag_;
+  std::vector<double> diag_, row_max_, filtered_diag_, strong_value_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
 };
 

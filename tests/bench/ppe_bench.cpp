@@ -23,6 +23,7 @@ struct PpeCase {
   Preconditioner preconditioner;
 };
 constexpr PpeCase kPpeCases[] = {
+    {"cg+amg", PpeSolver::cg, Preconditioner::amg},
     {"cg+jacobi", PpeSolver::cg, Preconditioner::jacobi},
     {"cg+incomplete_cholesky", PpeSolver::cg, Preconditioner::incomplete_cholesky},
     {"bicgstab+jacobi", PpeSolver::bicgstab, Preconditioner::jacobi},
