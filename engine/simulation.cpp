@@ -111,9 +111,12 @@ void Simulation<D>::reorder() {
   permute(p.type, order_, scratch_u8_);
   permute(p.is_surface, order_, scratch_u8_);
   permute(p.id, order_, scratch_u32_);
-  // Wall contacts are a function of the positions and the walls' pose: query them again.
-  contacts_.invalidate();
-  query_walls(p.position);
+  // Wall contacts travel with their particles.
+  permute(contacts_.contact, order_, scratch_contact_);
+  permute(contacts_.count, order_, scratch_u8_);
+  permute(contacts_.clearance, order_, scratch_double_);
+  permute(contacts_.anchor, order_, scratch_vec_);
+  permute(contacts_.travel_at_anchor, order_, scratch_double_);
 }
 
 template <int D>

@@ -141,13 +141,14 @@ void WallContacts<D>::invalidate() {
 
 template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
-                               WallContacts<D>& contacts) {
+                               WallContacts<D>& contacts, const std::vector<std::uint8_t>* only) {
   const std::size_t n = positions.size();
   const double re = model.re;
   const double query_radius = model.list_radius;  // larger than re, so a bound lasts several steps
   const double tol = kPlaneToleranceRatio * model.l0;
   const double travel = walls.travel();
   const std::size_t queried = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
+    if (only && !(*only)[i]) return 0;
     const Vec<D>& p = positions[i];
     const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
     if (bound > re) {
@@ -252,8 +253,10 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
                           std::vector<Vec<D>>& positions, std::vector<Vec<D>>& velocities, WallContacts<D>& contacts) {
   const double guard = model.options.wall_guard_distance * model.l0;
   std::atomic<std::size_t> pushed{0}, reverted{0};
+  contacts.stale.resize(positions.size());
   parallel_for(positions.size(), [&](std::size_t i) {
     bool moved = false;
+    contacts.stale[i] = 0;
     Vec<D> target = positions[i];
     for (int c = 0; c < contacts.count[i]; ++c) {
       const WallContact<D>& ct = contacts.contact[i][c];
@@ -275,8 +278,10 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
     }
     positions[i] = target;
     contacts.clearance[i] = 0.0;  // contacts are stale: query again
+    contacts.stale[i] = 1;
   });
-  if (pushed.load() > 0) update_contacts(walls, model, positions, contacts);
+  // Only the pushed particles moved: the others' contacts are exact as they are.
+  if (pushed.load() > 0) update_contacts(walls, model, positions, contacts, &contacts.stale);
   return GuardStats{0, pushed.load(), reverted.load()};
 }
 
@@ -536,8 +541,8 @@ template class WallSet<2>;
 template class WallSet<3>;
 template struct WallContacts<2>;
 template struct WallContacts<3>;
-template WallQueryStats update_contacts<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, WallContacts<2>&);
-template WallQueryStats update_contacts<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, WallContacts<3>&);
+template WallQueryStats update_contacts<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, WallContacts<2>&, const std::vector<std::uint8_t>*);
+template WallQueryStats update_contacts<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, WallContacts<3>&, const std::vector<std::uint8_t>*);
 template GuardStats stop_crossings<2>(const WallSet<2>&, const Model<2>&, const WallContacts<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&);
 template GuardStats stop_crossings<3>(const WallSet<3>&, const Model<3>&, const WallContacts<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&);
 template GuardStats keep_clearance<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&, WallContacts<2>&);

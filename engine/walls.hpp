@@ -85,6 +85,7 @@ struct WallContacts {
   std::vector<double> clearance;    // m, distance to the nearest wall seen at anchor (a lower bound there)
   std::vector<Vec<D>> anchor;       // m, where the last query was made
   std::vector<double> travel_at_anchor;  // m, the walls' travel bound when the last query was made
+  std::vector<std::uint8_t> stale;  // scratch: 1 where a particle was moved after its query
   void resize(std::size_t n);
   void invalidate();  // forces a query for every particle
 };
@@ -96,9 +97,10 @@ struct WallQueryStats {
 
 // Contacts at positions: every wall closer than re, one contact per distinct wall plane. A particle
 // whose clearance lower bound (clearance - |r - anchor|) exceeds re is skipped without a query.
+// only: when given, particles with only[i] == 0 keep their contacts (they have not moved).
 template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
-                               WallContacts<D>& contacts);
+                               WallContacts<D>& contacts, const std::vector<std::uint8_t>* only = nullptr);
 
 // Removes from the list every pair (i, j) that a wall separates: j lies behind one of i's contact
 // planes or i behind one of j's. The list stays symmetric. Without walls in reach (closed tanks,

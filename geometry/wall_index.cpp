@@ -19,20 +19,42 @@ constexpr double kEmbreeRadiusMargin = 1e-5;
 constexpr double kEmbreeRadiusFloor = 1e-7;  // m
 
 // Keeps the nearest candidates in a caller-provided span, sorted by distance.
+// The nearest out.size() candidates, nearest first, ties by primitive index (so the result does not
+// depend on the order Embree visits the primitives). Unsorted while collecting, with the farthest
+// kept replaced: a query near a finely meshed wall offers hundreds of triangles, and keeping the
+// buffer sorted on every offer moved most of it each time.
 struct CandidateSink {
   std::span<WallCandidate> out;
   int count = 0;
+  int farthest = -1;  // index of the worst kept candidate once the buffer is full
+  static bool before(const WallCandidate& a, const WallCandidate& b) {
+    return a.distance != b.distance ? a.distance < b.distance : a.primitive < b.primitive;
+  }
+  // Cheap rejection before the exact distance: a candidate at least this far is not wanted.
+  double worst() const {
+    return count == static_cast<int>(out.size()) && count > 0 ? out[static_cast<std::size_t>(farthest)].distance
+                                                              : std::numeric_limits<double>::infinity();
+  }
   void offer(const WallCandidate& c) {
     const int cap = static_cast<int>(out.size());
     if (cap == 0) return;
-    if (count == cap && c.distance >= out[cap - 1].distance) return;
-    int pos = std::min(count, cap - 1);
-    if (count < cap) ++count;
-    while (pos > 0 && out[pos - 1].distance > c.distance) {
-      out[pos] = out[pos - 1];
-      --pos;
+    if (count < cap) {
+      out[static_cast<std::size_t>(count++)] = c;
+      if (count == cap) find_farthest();
+      return;
     }
-    out[pos] = c;
+    if (!before(c, out[static_cast<std::size_t>(farthest)])) return;
+    out[static_cast<std::size_t>(farthest)] = c;
+    find_farthest();
+  }
+  void find_farthest() {
+    farthest = 0;
+    for (int k = 1; k < count; ++k)
+      if (before(out[static_cast<std::size_t>(farthest)], out[static_cast<std::size_t>(k)])) farthest = k;
+  }
+  int finish() {
+    std::sort(out.begin(), out.begin() + count, before);
+    return count;
   }
 };
 
@@ -75,6 +97,11 @@ class TriangleIndex final : public WallIndex {
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     rtcCommitScene(scene_);
     bounds_ = mesh_.bounds();
+    double edges = 0.0;
+    for (const auto& t : mesh_.triangles)
+      for (int k = 0; k < 3; ++k) edges += (mesh_.vertices[t[(k + 1) % 3]] - mesh_.vertices[t[k]]).norm();
+    const double mean_edge = mesh_.triangles.empty() ? 1.0 : edges / (3.0 * static_cast<double>(mesh_.triangles.size()));
+    piece_length_ = std::max(kPieceEdges * mean_edge, kMinPieceLength);
   }
   ~TriangleIndex() override { rtcReleaseScene(scene_); }
   TriangleIndex(const TriangleIndex&) = delete;
@@ -99,38 +126,61 @@ class TriangleIndex final : public WallIndex {
       auto* c = static_cast<Context*>(args->userPtr);
       const auto& tri = c->self->mesh_.triangles[args->primID];
       const auto& v = c->self->mesh_.vertices;
+      // The distance to the triangle's plane bounds the distance to the triangle from below.
+      const double plane = std::abs(c->self->normals_[args->primID].dot(c->p - v[tri[0]]));
+      if (plane > c->radius || plane > c->sink.worst()) return false;
       const Vec3 q = closest_point_on_triangle(c->p, v[tri[0]], v[tri[1]], v[tri[2]]);
       const double d = (q - c->p).norm();
       if (d <= c->radius)
         c->sink.offer({q, oriented(c->self->normals_[args->primID], q, c->p), d, static_cast<int>(args->primID)});
       return false;  // never shrink the radius: every primitive within it is wanted
     }, &ctx);
-    return ctx.sink.count;
+    return ctx.sink.finish();
   }
 
   bool first_crossing(const Vec3& p, const Vec3& q, double& t_out, Vec3& normal_out) const override {
-    // Every triangle that can meet the segment lies within half its length of its midpoint.
-    const Vec3 mid = 0.5 * (p + q);
-    const double reach = 0.5 * (q - p).norm();
-    WallCandidate buffer[kCrossingCandidates];
-    const int n = query_within(mid, reach, buffer);
-    bool found = false;
-    t_out = 2.0;
-    auto test = [&](int prim) {
-      const auto& tri = mesh_.triangles[prim];
-      const double t = segment_triangle_crossing(p, q, mesh_.vertices[tri[0]], mesh_.vertices[tri[1]], mesh_.vertices[tri[2]]);
-      if (t >= 0.0 && t < t_out) {
-        t_out = t;
-        normal_out = oriented(normals_[prim], p + t * (q - p), p);
-        found = true;
-      }
-    };
-    if (n < kCrossingCandidates) {
-      for (int k = 0; k < n; ++k) test(buffer[k].primitive);
-    } else {
-      for (std::size_t k = 0; k < mesh_.triangles.size(); ++k) test(static_cast<int>(k));  // rare: very fine mesh
+    // The segment is walked in pieces no longer than piece_length_; every triangle that meets a
+    // piece lies within half the piece's length of its midpoint, so one point query per piece finds
+    // them, each tested exactly (double precision) in the callback. A long segment (seeding rays
+    // across a whole tank) then visits the triangles along it, not the whole mesh.
+    struct Context {
+      const TriangleIndex* self;
+      Vec3 p, q;
+      double best;
+      int prim;
+    } ctx{this, p, q, 2.0, -1};
+    const double length = (q - p).norm();
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / piece_length_)));
+    for (int k = 0; k < pieces; ++k) {
+      const double t0 = static_cast<double>(k) / pieces, t1 = static_cast<double>(k + 1) / pieces;
+      const Vec3 mid = p + 0.5 * (t0 + t1) * (q - p);
+      const double reach = 0.5 * (t1 - t0) * length;
+      RTCPointQuery query;
+      query.x = static_cast<float>(mid.x());
+      query.y = static_cast<float>(mid.y());
+      query.z = static_cast<float>(mid.z());
+      query.time = 0.0f;
+      query.radius = static_cast<float>(reach * (1.0 + kEmbreeRadiusMargin) + kEmbreeRadiusFloor);
+      RTCPointQueryContext qctx;
+      rtcInitPointQueryContext(&qctx);
+      rtcPointQuery(scene_, &query, &qctx, [](RTCPointQueryFunctionArguments* args) -> bool {
+        auto* c = static_cast<Context*>(args->userPtr);
+        const auto& tri = c->self->mesh_.triangles[args->primID];
+        const auto& v = c->self->mesh_.vertices;
+        const double t = segment_triangle_crossing(c->p, c->q, v[tri[0]], v[tri[1]], v[tri[2]]);
+        const int prim = static_cast<int>(args->primID);
+        if (t >= 0.0 && (t < c->best || (t == c->best && prim < c->prim))) {
+          c->best = t;
+          c->prim = prim;
+        }
+        return false;
+      }, &ctx);
+      if (ctx.prim >= 0 && ctx.best <= t1) break;  // no later piece can hold an earlier crossing
     }
-    return found;
+    if (ctx.prim < 0) return false;
+    t_out = ctx.best;
+    normal_out = oriented(normals_[static_cast<std::size_t>(ctx.prim)], p + t_out * (q - p), p);
+    return true;
   }
 
   bool contains(const Vec3& p) const override {
@@ -147,7 +197,11 @@ class TriangleIndex final : public WallIndex {
   std::size_t primitive_count() const override { return mesh_.triangles.size(); }
 
  private:
-  static constexpr int kCrossingCandidates = 64;
+  // Crossing pieces span this many mean edge lengths: a piece's query sphere then holds a few
+  // dozen triangles of a surface through it, and a segment shorter than that is one query.
+  static constexpr double kPieceEdges = 4.0;
+  static constexpr double kMinPieceLength = 1e-6;  // m: a degenerate mesh must not make pieces vanish
+  double piece_length_ = 1.0;  // m
 
   int count_hits(const Vec3& origin, const Vec3& dir) const {
     int hits = 0;
@@ -206,7 +260,7 @@ class SegmentIndex final : public WallIndex {
       const Vec3 q3(q.x(), q.y(), 0.0);
       sink.offer({q3, oriented(Vec3(normals_[k].x(), normals_[k].y(), 0.0), q3, Vec3(p.x(), p.y(), 0.0)), d, static_cast<int>(k)});
     }
-    return sink.count;
+    return sink.finish();
   }
 
   bool first_crossing(const Vec3& p3, const Vec3& q3, double& t_out, Vec3& normal_out) const override {
