@@ -7,8 +7,29 @@
 #include <assimp/scene.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace slosh::geometry {
+namespace {
+
+// assimp 5.2's PLY reader never returns on a header without an "end_header" line (found by
+// tests/fuzz; a truncated export is enough), so a file that opens as PLY must have one before
+// assimp sees it. assimp takes a file for PLY by its extension or by the leading "ply".
+void require_ply_header_end(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string first;
+    words >> first;
+    if (first == "end_header") return;
+  }
+  throw InputError(fmt::format("{}: PLY header has no end_header line (truncated or corrupt header); export the tank again", path));
+}
+
+}  // namespace
 
 TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices) {
   namespace fs = std::filesystem;
@@ -18,11 +39,30 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   if (fs::file_size(path, ec) == 0) throw InputError(fmt::format("{}: mesh file is empty; export the tank again", path));
   if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
 
+  require_ply_header_end(path);
+
   Assimp::Importer importer;
+  // Two passes, because assimp aborts the process on two kinds of malformed file (found by
+  // tests/fuzz): ValidateDataStructure turns a face index past the vertex list into an error, and
+  // the primitive-type flags, which a reader may set wrongly (a PLY with junk in its face list), are
+  // recomputed from the faces before the triangulation, which trusts them.
+  const aiScene* read = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (read == nullptr)
+    throw InputError(fmt::format("{}: cannot be read as a mesh ({}); export it as STL, OBJ or PLY", path, importer.GetErrorString()));
+  for (unsigned m = 0; m < read->mNumMeshes; ++m) {
+    aiMesh* am = read->mMeshes[m];
+    unsigned types = 0;
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const unsigned n = am->mFaces[f].mNumIndices;
+      if (n == 0) continue;  // an empty face (a reader's leftover) is no primitive; skipped below
+      types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE : aiPrimitiveType_POLYGON;
+    }
+    am->mPrimitiveTypes = types;
+  }
   // Keep only triangles; points and lines are dropped so that a file without faces is reported.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_SortByPType | (join_vertices ? static_cast<unsigned>(aiProcess_JoinIdenticalVertices) : 0u));
+  const aiScene* scene = importer.ApplyPostProcessing(
+      aiProcess_Triangulate | aiProcess_SortByPType | (join_vertices ? static_cast<unsigned>(aiProcess_JoinIdenticalVertices) : 0u));
   if (scene == nullptr && std::string(importer.GetErrorString()).find("No meshes remaining") != std::string::npos)
     throw InputError(fmt::format("{}: contains no triangles (only points or lines?); a wall must be a surface mesh", path));
   if (scene == nullptr)

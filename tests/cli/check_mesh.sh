@@ -26,6 +26,14 @@ with open(os.path.join(d, "truncated.stl"), "wb") as f:
     f.write(b"\0" * 80 + (1000).to_bytes(4, "little") + b"\0" * 60)
 with open(os.path.join(d, "garbage.ply"), "wb") as f:
     f.write(b"\x01\x02 not a mesh \xff\xfe" * 10)
+with open(os.path.join(d, "no-end-header.ply"), "w") as f:  # assimp 5.2 hangs on this unless we refuse it first
+    f.write("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n0 0 0\n1 0 0\n0 1 0\n")
+with open(os.path.join(d, "bad-index.off"), "w") as f:  # a face past the vertex list aborted assimp's triangulation
+    f.write("OFF\n4 4 6\n0 0 0\n1 0 0 \n\n01 10 0 1\n3 0 2 9\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+with open(os.path.join(d, "junk-faces.ply"), "w") as f:  # wrong primitive flags aborted assimp's triangulation
+    f.write("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\n"
+            "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 0\n3 0 2 1\n3 0 nt vertex 4\n"
+            "property1 3\n3 0 3 2\n3 1 2 3\n")
 with open(os.path.join(d, "lines.obj"), "w") as f:
     f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n")
 with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a PLY name
@@ -34,7 +42,7 @@ with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a P
 PY
 expect() {  # file, status, text
   local out rc
-  out=$("$slosh" check-mesh "$work/$1" --l0 0.05 2>&1); rc=$?
+  out=$(timeout 60 "$slosh" check-mesh "$work/$1" --l0 0.05 2>&1); rc=$?
   if [ "$rc" -ne "$2" ] || ! grep -q -- "$3" <<<"$out"; then
     echo "FAIL $1: status $rc (want $2), output:"; echo "$out"; fail=1
   else echo "ok   $1: status $rc, '$3'"; fi
@@ -48,6 +56,9 @@ expect empty.stl 2 "empty"
 expect truncated.stl 2 "cannot be read"
 expect garbage.ply 2 "cannot be read"
 expect lines.obj 2 "no triangles"
+expect no-end-header.ply 2 "no end_header line"
+expect bad-index.off 2 "cannot be read"
+expect junk-faces.ply 2 "verdict: not usable"
 expect wrong-extension.ply 2 "cannot be read"
 json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)
 python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_edges"]==3 and r["exit_status"]==1, r' "$json" \
