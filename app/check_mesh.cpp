@@ -38,8 +38,8 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
                 r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
                 r.inconsistent_edges, r.signed_volume);
-    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"particles_estimate\": %.9g,\n", r.fill_height,
-                r.fluid_volume, r.particles_estimate);
+    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %.9g,\n",
+                r.fill_height, r.fluid_volume, r.fill_estimated ? "true" : "false", r.particles_estimate);
     std::printf("  \"sharp_concave_edges\": %zu,\n  \"narrow_gaps\": %zu,\n  \"large_triangles\": %zu,\n  \"small_triangles\": %zu,\n",
                 r.sharp_concave_edges, r.narrow_gaps, r.large_triangles, r.small_triangles);
     std::printf("  \"findings\": [");
@@ -59,7 +59,7 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.duplicate_vertices, r.degenerate_triangles);
     std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
     if (r.fluid_volume >= 0)
-      std::printf("  fill to %.4g m: %.6g m^3 of fluid%s\n", r.fill_height, r.fluid_volume,
+      std::printf("  fill to %.4g m: %s%.6g m^3 of fluid%s\n", r.fill_height, r.fill_estimated ? "about " : "", r.fluid_volume,
                   r.particles_estimate >= 0 ? fmt::format(", about {:.0f} particles at l0 = {} m", r.particles_estimate, f.options.l0).c_str() : "");
     for (const auto& finding : r.findings)
       std::printf("  %s: %s; %s\n", finding.severity == geometry::Verdict::unusable ? "error" : finding.severity == geometry::Verdict::warnings ? "warning" : "note",

@@ -5,6 +5,7 @@ add_library(slosh_geometry
   mesh_import.cpp
   mesh_check.cpp
   wall_index.cpp
+  winding_number.cpp
 )
 target_link_libraries(slosh_geometry
   PUBLIC slosh_core Eigen3::Eigen

@@ -4,6 +4,7 @@
 #include "core/parallel.hpp"
 #include "core/timer.hpp"
 #include "geometry/wall_index.hpp"
+#include "geometry/winding_number.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -136,6 +137,7 @@ double volume_below(const TriangleMesh& mesh, double height) {
 
 MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool is_indexed_format) {
   Stopwatch watch;
+  if (o.open_fill_cells < 1) throw InputError(fmt::format("MeshCheckOptions::open_fill_cells must be at least 1, got {}", o.open_fill_cells));
   MeshReport r;
   TriangleMesh m;
   r.duplicate_vertices = weld(raw, m);
@@ -203,6 +205,26 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
     const double sign = r.signed_volume < 0 ? -1.0 : 1.0;
     r.fluid_volume = sign * volume_below(m, r.fill_height);
     if (o.l0 > 0.0) r.particles_estimate = r.fluid_volume / (o.l0 * o.l0 * o.l0);
+  } else if (!closed && !m.triangles.empty() && (o.fill_height >= 0.0 || o.fill_ratio >= 0.0)) {
+    // Open (holes, non-manifold edges): no enclosed volume to clip, so count the lattice cells whose
+    // centre the winding number puts inside, as the seeding would (geometry/winding_number.hpp).
+    r.fill_height = o.fill_height >= 0.0 ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
+    const Vec3 size = r.bounds.max - r.bounds.min;
+    const double h = size.maxCoeff() / o.open_fill_cells;
+    if (h > 0.0) {
+      const WindingTree tree(m);
+      int cells[3];
+      for (int a = 0; a < 3; ++a) cells[a] = std::max(1, static_cast<int>(std::ceil(size[a] / h)));
+      const std::size_t total = static_cast<std::size_t>(cells[0]) * cells[1] * cells[2];
+      const std::size_t inside = parallel_reduce(total, std::size_t{0}, [&](std::size_t i) -> std::size_t {
+        const Vec3 p = r.bounds.min + h * Vec3(static_cast<double>(i % cells[0]) + 0.5, static_cast<double>((i / cells[0]) % cells[1]) + 0.5,
+                                               static_cast<double>(i / (static_cast<std::size_t>(cells[0]) * cells[1])) + 0.5);
+        return p.z() <= r.fill_height && tree.contains(p) ? 1 : 0;
+      }, [](std::size_t a, std::size_t b) { return a + b; });
+      r.fluid_volume = static_cast<double>(inside) * h * h * h;
+      r.fill_estimated = true;
+      if (o.l0 > 0.0) r.particles_estimate = r.fluid_volume / (o.l0 * o.l0 * o.l0);
+    }
   }
 
   // Hard spots at l0: sharp concave corners (seen from the enclosed volume), narrow gaps, triangle sizes.
@@ -267,6 +289,9 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
         "if the model is in millimetres, use --scale 0.001 (and scale = 0.001 in the scene)");
   if (r.duplicate_vertices > 0 && !is_indexed_format)
     add(Verdict::usable, fmt::format("{} vertices at shared positions welded", r.duplicate_vertices), "nothing to do");
+  if (r.fill_estimated)
+    add(Verdict::usable, fmt::format("fill volume of the open mesh counted on a lattice of {} cells across with the winding-number inside test", o.open_fill_cells),
+        "close the holes for the exact volume");
   if (r.components > 1)
     add(Verdict::warnings, fmt::format("{} separate parts", r.components), "check that every part is meant to be a wall");
   if (r.sharp_concave_edges > 0)

@@ -14,6 +14,10 @@ struct MeshCheckOptions {
   double re_ratio = 2.1;      // re / l0
   double fill_height = -1.0;  // m along z (after scaling); < 0: none
   double fill_ratio = -1.0;   // fraction of the mesh's height; < 0: none
+  // The fill of an open mesh is counted on a lattice of this many cells along the largest extent:
+  // 40^3 = 64 000 winding-number queries at most, a fraction of a second on 20k triangles, and the
+  // volume good to about one cell layer over the wetted surface.
+  int open_fill_cells = 40;
 };
 
 enum class Verdict { usable = 0, warnings = 1, unusable = 2 };
@@ -36,6 +40,7 @@ struct MeshReport {
   double suggested_scale = 1.0;
   double fill_height = -1.0, fluid_volume = -1.0;  // m, m^3
   double particles_estimate = -1.0;                // fluid volume / l0^d
+  bool fill_estimated = false;  // open mesh: fluid_volume counted on a lattice by winding number
   std::size_t sharp_concave_edges = 0;   // interior dihedral angle below 60 degrees
   std::size_t narrow_gaps = 0;           // triangles facing another surface closer than re
   std::size_t large_triangles = 0, small_triangles = 0;

@@ -3,11 +3,13 @@
 
 #include "core/error.hpp"
 #include "geometry/primitives.hpp"
+#include "geometry/winding_number.hpp"
 
 #include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace slosh::geometry {
@@ -51,7 +53,7 @@ RTCDevice shared_device() {
 
 class TriangleIndex final : public WallIndex {
  public:
-  explicit TriangleIndex(TriangleMesh mesh) : mesh_(std::move(mesh)) {
+  TriangleIndex(TriangleMesh mesh, InsideTest inside) : mesh_(std::move(mesh)) {
     if (mesh_.triangles.empty()) throw InputError("wall mesh has no triangles");
     normals_.reserve(mesh_.triangles.size());
     for (const auto& t : mesh_.triangles) {
@@ -75,6 +77,8 @@ class TriangleIndex final : public WallIndex {
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     rtcCommitScene(scene_);
     bounds_ = mesh_.bounds();
+    if (inside == InsideTest::winding_number || (inside == InsideTest::automatic && !is_watertight(mesh_)))
+      winding_ = std::make_unique<WindingTree>(mesh_);
   }
   ~TriangleIndex() override { rtcReleaseScene(scene_); }
   TriangleIndex(const TriangleIndex&) = delete;
@@ -134,6 +138,7 @@ class TriangleIndex final : public WallIndex {
   }
 
   bool contains(const Vec3& p) const override {
+    if (winding_) return winding_->contains(p);
     // Three rays in skew directions; the majority of parities decides (robust to a ray grazing an
     // edge or passing a small hole).
     static const Vec3 dirs[3] = {Vec3(0.5773, 0.5774, 0.5775).normalized(), Vec3(-0.7071, 0.1, 0.6999).normalized(),
@@ -177,10 +182,30 @@ class TriangleIndex final : public WallIndex {
     return hits;
   }
 
+  // Every edge shared by exactly two triangles (as vertex indices: the importer joins vertices).
+  static bool is_watertight(const TriangleMesh& m) {
+    std::vector<std::uint64_t> edges;
+    edges.reserve(3 * m.triangles.size());
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const auto a = static_cast<std::uint32_t>(t[k]), b = static_cast<std::uint32_t>(t[(k + 1) % 3]);
+        edges.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t s = 0; s < edges.size();) {
+      std::size_t e = s;
+      while (e < edges.size() && edges[e] == edges[s]) ++e;
+      if (e - s != 2) return false;
+      s = e;
+    }
+    return true;
+  }
+
   TriangleMesh mesh_;
   std::vector<Vec3> normals_;
   RTCScene scene_ = nullptr;
   Aabb bounds_;
+  std::unique_ptr<WindingTree> winding_;  // only for a mesh that is not watertight
 };
 
 class SegmentIndex final : public WallIndex {
@@ -253,7 +278,9 @@ class SegmentIndex final : public WallIndex {
 
 }  // namespace
 
-std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh) { return std::make_unique<TriangleIndex>(std::move(mesh)); }
+std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh, InsideTest inside) {
+  return std::make_unique<TriangleIndex>(std::move(mesh), inside);
+}
 std::unique_ptr<WallIndex> make_segment_index(Polyline2D lines) { return std::make_unique<SegmentIndex>(std::move(lines)); }
 
 }  // namespace slosh::geometry

@@ -26,14 +26,22 @@ class WallIndex {
   // First crossing of the segment p -> q with the wall: the parameter t in [0, 1] and the face
   // normal oriented towards p. Returns false when the segment does not cross.
   virtual bool first_crossing(const Vec3& p, const Vec3& q, double& t, Vec3& face_normal) const = 0;
-  // Inside test for closed walls (ray parity, three rays with a vote; crossing number in 2D).
+  // Inside test. A watertight mesh: ray parity, three rays with a vote (exact, one Embree ray
+  // cast each). A mesh with boundary or non-manifold edges (a CAD tank with small holes): the
+  // generalised winding number, |w| >= 1/2 (geometry/winding_number.hpp), which a hole changes
+  // only near the hole while parity fails on every ray that leaves through it. 2D: crossing number
+  // of a closed polygon.
   virtual bool contains(const Vec3& p) const = 0;
   virtual Aabb bounds() const = 0;
   virtual std::size_t primitive_count() const = 0;
 };
 
+// How contains() decides for a triangle mesh: automatic picks ray parity for a watertight mesh and
+// the winding number otherwise; the other two force one (tests compare them).
+enum class InsideTest { automatic, ray_parity, winding_number };
+
 // Builds the BVH once (about 4 ms for an 18k-triangle glass). Throws InputError on an empty mesh.
-std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh);
+std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh, InsideTest inside = InsideTest::automatic);
 std::unique_ptr<WallIndex> make_segment_index(Polyline2D lines);
 
 }  // namespace slosh::geometry

@@ -12,6 +12,7 @@ add_executable(slosh_tests
   engine/tank_probes_test.cpp
   geometry/closest_point_test.cpp
   geometry/mesh_check_test.cpp
+  geometry/winding_number_test.cpp
   scene/scene_test.cpp
   render/render_test.cpp
   render/compare_test.cpp
