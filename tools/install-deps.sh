@@ -17,6 +17,7 @@ packages=(
   libtoml11-dev            # scene files
   libfmt-dev               # formatting (GCC 12 has no std::format)
   libbenchmark-dev         # micro-benchmarks
+  clang libclang-rt-14-dev libomp-14-dev   # the libFuzzer target on mesh import (tests/fuzz/run_fuzz.sh)
   python3-matplotlib python3-h5py python3-numpy   # plots and reports (/usr/bin/python3)
 )
 
