@@ -1,6 +1,8 @@
 #include "app/check_mesh.hpp"
 
 #include "core/error.hpp"
+#include "render/image_io.hpp"
+#include "render/mesh_preview.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +23,38 @@ std::string json_escape(const std::string& s) {
   return out;
 }
 
+// The colour key of --preview (README, check-mesh).
+constexpr render::Rgb kBoundaryColor = {230, 25, 25};      // red
+constexpr render::Rgb kNonManifoldColor = {220, 0, 220};   // magenta
+constexpr render::Rgb kInconsistentColor = {255, 140, 0};  // orange
+constexpr render::Rgb kDegenerateColor = {255, 225, 0};    // yellow
+constexpr int kPreviewWidth = 960, kPreviewHeight = 720;   // px
+
+void write_preview(const geometry::TriangleMesh& mesh, const std::string& path) {
+  // Fail on a bad path before the (seconds-long) render, with the path in the message.
+  const std::filesystem::path out(path);
+  const std::filesystem::path folder = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw InputError(fmt::format("--preview {}: folder {} does not exist", path, folder.string()));
+  if (std::filesystem::is_directory(out, ec)) throw InputError(fmt::format("--preview {}: is a folder, give a .png file name", path));
+  const geometry::MeshProblems problems = geometry::find_problems(mesh);
+  output::RunWall wall{"mesh", true, {}, {}, 3};
+  for (const auto& v : mesh.vertices) wall.vertices.insert(wall.vertices.end(), {v.x(), v.y(), v.z()});
+  for (const auto& t : mesh.triangles) wall.faces.insert(wall.faces.end(), {t[0], t[1], t[2]});
+  auto edges = [](const std::string& label, render::Rgb color, const std::vector<std::array<geometry::Vec3, 2>>& list) {
+    render::PreviewLayer layer{label, color, {}, {}};
+    for (const auto& e : list) layer.segments.insert(layer.segments.end(), {e[0].x(), e[0].y(), e[0].z(), e[1].x(), e[1].y(), e[1].z()});
+    return layer;
+  };
+  std::vector<render::PreviewLayer> layers = {edges("boundary edges", kBoundaryColor, problems.boundary_edges),
+                                              edges("non-manifold edges", kNonManifoldColor, problems.non_manifold_edges),
+                                              edges("inconsistent edges", kInconsistentColor, problems.inconsistent_edges),
+                                              render::PreviewLayer{"degenerate triangles", kDegenerateColor, {}, {}}};
+  for (const auto& c : problems.degenerate_triangles) layers.back().points.insert(layers.back().points.end(), {c.x(), c.y(), c.z()});
+  render::write_png(path, render::render_mesh_preview(wall, layers, kPreviewWidth, kPreviewHeight));
+}
+
 }  // namespace
 
 int check_mesh_command(const CheckMeshFlags& f) {
@@ -28,6 +62,7 @@ int check_mesh_command(const CheckMeshFlags& f) {
   // assimp hands every format over with vertices expanded per face (OBJ included), so a duplicate
   // in the file cannot be told from the importer's expansion: welds are reported as a note.
   const geometry::MeshReport r = geometry::check_mesh(mesh, f.options, /*is_indexed_format=*/false);
+  if (!f.preview_out.empty()) write_preview(mesh, f.preview_out);
   if (f.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"scale\": %.9g,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"components\": %zu,\n",
                 json_escape(f.file).c_str(), f.scale, r.vertices, r.triangles, r.components);

@@ -11,6 +11,7 @@ struct CheckMeshFlags {
   geometry::MeshCheckOptions options;
   bool json = false;
   std::string repair_out;
+  std::string preview_out;  // PNG of the mesh with its problem edges marked; "" = none
 };
 
 // Prints the report; returns 0 usable, 1 usable with warnings, 2 not usable.

@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(CLI::Range(0.0, 1.0));
   cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
   cm->add_flag("--json", check.json, "Machine-readable report");
+  cm->add_option("--preview", check.preview_out, "Write a PNG of the mesh with problem edges marked: boundary red, non-manifold magenta, "
+                 "inconsistent orientation orange, degenerate triangles yellow");
   cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL");
 
   const auto render_commands = slosh::app::add_render_commands(app);

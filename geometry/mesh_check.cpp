@@ -308,6 +308,31 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
   return r;
 }
 
+MeshProblems find_problems(const TriangleMesh& raw) {
+  TriangleMesh m;
+  weld(raw, m);
+  const double diag = diagonal(m);
+  const double min_area = kDegenerateAreaRelative * diag * diag;
+  MeshProblems p;
+  std::vector<char> degenerate(m.triangles.size(), 0);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& tr = m.triangles[t];
+    degenerate[t] = is_degenerate(m, tr, min_area);
+    if (degenerate[t]) p.degenerate_triangles.push_back((m.vertices[tr[0]] + m.vertices[tr[1]] + m.vertices[tr[2]]) / 3.0);
+  }
+  const std::vector<HalfEdge> edges = sorted_edges(m, degenerate);
+  for (std::size_t s = 0; s < edges.size();) {
+    std::size_t e = s;
+    while (e < edges.size() && edges[e].key == edges[s].key) ++e;
+    const std::array<Vec3, 2> ends = {m.vertices[edges[s].key >> 32], m.vertices[edges[s].key & 0xFFFFFFFFu]};
+    if (e - s == 1) p.boundary_edges.push_back(ends);
+    else if (e - s == 2 && edges[s].forward == edges[s + 1].forward) p.inconsistent_edges.push_back(ends);
+    else if (e - s > 2) p.non_manifold_edges.push_back(ends);
+    s = e;
+  }
+  return p;
+}
+
 TriangleMesh repair_mesh(const TriangleMesh& raw, RepairLog& log) {
   TriangleMesh m;
   log.welded = weld(raw, m);

@@ -52,6 +52,13 @@ struct MeshReport {
 // Welds vertices closer than weld_tolerance (m), then analyses.
 MeshReport check_mesh(const TriangleMesh& mesh, const MeshCheckOptions& options, bool is_indexed_format);
 
+// Where check_mesh's topology findings lie (after the same weld), for drawing them.
+struct MeshProblems {
+  std::vector<std::array<Vec3, 2>> boundary_edges, non_manifold_edges, inconsistent_edges;  // m, end points
+  std::vector<Vec3> degenerate_triangles;  // m, centroids
+};
+MeshProblems find_problems(const TriangleMesh& mesh);
+
 struct RepairLog {
   std::size_t welded = 0, dropped_degenerate = 0, flipped_for_consistency = 0;
   bool flipped_outward = false;

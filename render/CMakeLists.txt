@@ -20,6 +20,7 @@ add_library(slosh_render
   compare.cpp
   settings.cpp
   commands.cpp
+  mesh_preview.cpp
 )
 target_link_libraries(slosh_render
   PUBLIC slosh_output slosh_core Eigen3::Eigen

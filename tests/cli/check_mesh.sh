@@ -65,4 +65,28 @@ python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_e
   && echo "ok   --json" || { echo "FAIL --json: $json"; fail=1; }
 "$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.stl" > /dev/null 2>&1
 expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
+# --preview: boundary edges are drawn in red (230, 25, 25), inconsistent ones in orange (255, 140, 0)
+# (app/check_mesh.cpp, the README's colour key); a clean box has neither.
+count_color() {  # png, r, g, b: how many pixels have exactly that colour
+  /usr/bin/python3 -c 'import sys, numpy as np, matplotlib.image as im
+a = np.rint(im.imread(sys.argv[1])[:, :, :3] * 255).astype(int)
+print(int(np.all(a == [int(v) for v in sys.argv[2:5]], axis=2).sum()))' "$@"
+}
+for f in clean open flipped; do
+  timeout 60 "$slosh" check-mesh "$work/$f.obj" --preview "$work/$f.png" > /dev/null 2>&1
+  [ -s "$work/$f.png" ] || { echo "FAIL --preview wrote no $f.png"; fail=1; }
+done
+red_open=$(count_color "$work/open.png" 230 25 25); red_clean=$(count_color "$work/clean.png" 230 25 25)
+orange_flipped=$(count_color "$work/flipped.png" 255 140 0); orange_clean=$(count_color "$work/clean.png" 255 140 0)
+if [ "$red_open" -gt 500 ] && [ "$red_clean" -eq 0 ] && [ "$orange_flipped" -gt 300 ] && [ "$orange_clean" -eq 0 ]; then
+  echo "ok   --preview: red $red_open px on the open box, orange $orange_flipped px on the flipped one, none on the clean box"
+else
+  echo "FAIL --preview: red open $red_open, red clean $red_clean, orange flipped $orange_flipped, orange clean $orange_clean"; fail=1
+fi
+out=$(timeout 60 "$slosh" check-mesh "$work/clean.obj" --preview "$work/no-such-folder/x.png" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "folder .* does not exist" <<<"$out" && [ ! -e "$work/no-such-folder" ]; then echo "ok   --preview to a missing folder: status 2"
+else echo "FAIL --preview to a missing folder: status $rc, $out"; fail=1; fi
+out=$(timeout 60 "$slosh" check-mesh "$work/clean.obj" --preview "$work" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "is a folder" <<<"$out"; then echo "ok   --preview onto a folder: status 2"
+else echo "FAIL --preview onto a folder: status $rc, $out"; fail=1; fi
 exit $fail
