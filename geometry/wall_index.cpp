@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numeric>
 
 namespace slosh::geometry {
 namespace {
@@ -182,13 +183,24 @@ class TriangleIndex final : public WallIndex {
     return hits;
   }
 
-  // Every edge shared by exactly two triangles (as vertex indices: the importer joins vertices).
+  // Every edge shared by exactly two triangles, vertices taken by position: STL repeats each
+  // vertex per face, and assimp's join keeps them apart because their normals differ.
   static bool is_watertight(const TriangleMesh& m) {
+    std::vector<int> by_position(m.vertices.size());
+    std::iota(by_position.begin(), by_position.end(), 0);
+    const auto less = [&](int a, int b) {
+      return std::lexicographical_compare(m.vertices[a].data(), m.vertices[a].data() + 3, m.vertices[b].data(), m.vertices[b].data() + 3);
+    };
+    std::sort(by_position.begin(), by_position.end(), less);
+    std::vector<std::uint32_t> id(m.vertices.size());
+    for (std::size_t k = 0; k < by_position.size(); ++k)
+      id[by_position[k]] = k > 0 && m.vertices[by_position[k]] == m.vertices[by_position[k - 1]] ? id[by_position[k - 1]]
+                                                                                               : static_cast<std::uint32_t>(k);
     std::vector<std::uint64_t> edges;
     edges.reserve(3 * m.triangles.size());
     for (const auto& t : m.triangles)
       for (int k = 0; k < 3; ++k) {
-        const auto a = static_cast<std::uint32_t>(t[k]), b = static_cast<std::uint32_t>(t[(k + 1) % 3]);
+        const std::uint32_t a = id[t[k]], b = id[t[(k + 1) % 3]];
         edges.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
       }
     std::sort(edges.begin(), edges.end());

@@ -1,7 +1,8 @@
-// libFuzzer target on what `slosh check-mesh` runs: load_mesh -> check_mesh -> repair_mesh ->
-// check_mesh of the repaired mesh. An InputError is a correct answer to a bad file; a crash, a
-// sanitizer report, an InvariantError or a hang is a bug. Built by tests/fuzz/run_fuzz.sh with
-// clang++ -fsanitize=fuzzer,address,undefined (GCC, the project compiler, has no libFuzzer).
+// libFuzzer target on what `slosh check-mesh` runs: load_mesh -> check_mesh -> find_problems ->
+// repair_mesh -> check_mesh of the repaired mesh. An InputError is a correct answer to a bad file;
+// a crash, a sanitizer report, an InvariantError or a hang is a bug. Built by
+// tests/fuzz/run_fuzz.sh with clang++ -fsanitize=fuzzer,address,undefined (GCC, the project
+// compiler, has no libFuzzer).
 //
 // The first byte picks the file name extension, because assimp chooses its reader by extension
 // before it sniffs the content; the rest of the input is the file.
@@ -49,6 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     options.fill_ratio = 0.5;
     options.open_fill_cells = 6;  // the lattice count, not its resolution, is under test; 40 costs 2 s under ASan
     check_mesh(mesh, options, /*is_indexed_format=*/false);
+    find_problems(mesh);  // what --preview draws
     RepairLog log;
     const TriangleMesh fixed = repair_mesh(mesh, log);
     check_mesh(fixed, options, /*is_indexed_format=*/false);

@@ -13,6 +13,7 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:?usage: run_fuzz.sh BUILD_DIR [SECONDS]}
 seconds=${2:-${SLOSH_FUZZ_SECONDS:-20}}
 mkdir -p "$out/obj" "$out/work-corpus" "$out/artifacts"
+rm -f "$out"/artifacts/*  # only this run's findings
 
 cxx=${SLOSH_FUZZ_CXX:-clang++}
 if ! command -v "$cxx" > /dev/null; then
