@@ -45,19 +45,39 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   // Two passes, because assimp aborts the process on two kinds of malformed file (found by
   // tests/fuzz): ValidateDataStructure turns a face index past the vertex list into an error, and
   // the primitive-type flags, which a reader may set wrongly (a PLY with junk in its face list), are
-  // recomputed from the faces before the triangulation, which trusts them.
+  // recomputed from the faces before the triangulation, which trusts them and aborts otherwise.
   const aiScene* read = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   if (read == nullptr)
     throw InputError(fmt::format("{}: cannot be read as a mesh ({}); export it as STL, OBJ or PLY", path, importer.GetErrorString()));
   for (unsigned m = 0; m < read->mNumMeshes; ++m) {
     aiMesh* am = read->mMeshes[m];
+    // Empty faces (the PLY reader's leftovers of a damaged face list) are dropped: the
+    // triangulation counts them as polygons and aborts.
+    unsigned nonempty = 0;
+    for (unsigned f = 0; f < am->mNumFaces; ++f) nonempty += am->mFaces[f].mNumIndices > 0 ? 1u : 0u;
+    if (nonempty < am->mNumFaces) {
+      aiFace* kept = nonempty > 0 ? new aiFace[nonempty] : nullptr;
+      unsigned k = 0;
+      for (unsigned f = 0; f < am->mNumFaces; ++f) {
+        aiFace& face = am->mFaces[f];
+        if (face.mNumIndices == 0) continue;
+        kept[k].mNumIndices = face.mNumIndices;
+        kept[k].mIndices = face.mIndices;  // ownership moves to kept
+        face.mIndices = nullptr;
+        face.mNumIndices = 0;
+        ++k;
+      }
+      delete[] am->mFaces;
+      am->mFaces = kept;
+      am->mNumFaces = nonempty;
+    }
     unsigned types = 0;
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const unsigned n = am->mFaces[f].mNumIndices;
-      if (n == 0) continue;  // an empty face (a reader's leftover) is no primitive; skipped below
       types |= n == 1 ? aiPrimitiveType_POINT : n == 2 ? aiPrimitiveType_LINE : n == 3 ? aiPrimitiveType_TRIANGLE : aiPrimitiveType_POLYGON;
     }
-    am->mPrimitiveTypes = types;
+    // A mesh left without faces is marked as points, which the sort below removes with the rest.
+    am->mPrimitiveTypes = am->mNumFaces > 0 ? types : static_cast<unsigned>(aiPrimitiveType_POINT);
   }
   // Keep only triangles; points and lines are dropped so that a file without faces is reported.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

@@ -34,6 +34,9 @@ with open(os.path.join(d, "junk-faces.ply"), "w") as f:  # wrong primitive flags
     f.write("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\n"
             "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 0\n3 0 2 1\n3 0 nt vertex 4\n"
             "property1 3\n3 0 3 2\n3 1 2 3\n")
+with open(os.path.join(d, "empty-faces.ply"), "wb") as f:  # only empty faces: the same abort
+    f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            b"element face 4\nproperty list uchar int vertex_indices\nend_header\n" + b"\0" * 48 + b"\0" * 4)
 with open(os.path.join(d, "lines.obj"), "w") as f:
     f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n")
 with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a PLY name
@@ -59,6 +62,7 @@ expect lines.obj 2 "no triangles"
 expect no-end-header.ply 2 "no end_header line"
 expect bad-index.off 2 "cannot be read"
 expect junk-faces.ply 2 "verdict: not usable"
+expect empty-faces.ply 2 "no triangles"
 expect wrong-extension.ply 2 "cannot be read"
 json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)
 python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_edges"]==3 and r["exit_status"]==1, r' "$json" \
