@@ -1,6 +1,8 @@
 #include "app/check_mesh.hpp"
 
 #include "core/error.hpp"
+#include "render/image_io.hpp"
+#include "render/mesh_preview.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +23,38 @@ std::string json_escape(const std::string& s) {
   return out;
 }
 
+// The colour key of --preview (README, check-mesh).
+constexpr render::Rgb kBoundaryColor = {230, 25, 25};      // red
+constexpr render::Rgb kNonManifoldColor = {220, 0, 220};   // magenta
+constexpr render::Rgb kInconsistentColor = {255, 140, 0};  // orange
+constexpr render::Rgb kDegenerateColor = {255, 225, 0};    // yellow
+constexpr int kPreviewWidth = 960, kPreviewHeight = 720;   // px
+
+void write_preview(const geometry::TriangleMesh& mesh, const std::string& path) {
+  // Fail on a bad path before the (seconds-long) render, with the path in the message.
+  const std::filesystem::path out(path);
+  const std::filesystem::path folder = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    throw InputError(fmt::format("--preview {}: folder {} does not exist", path, folder.string()));
+  if (std::filesystem::is_directory(out, ec)) throw InputError(fmt::format("--preview {}: is a folder, give a .png file name", path));
+  const geometry::MeshProblems problems = geometry::find_problems(mesh);
+  output::RunWall wall{"mesh", true, {}, {}, 3};
+  for (const auto& v : mesh.vertices) wall.vertices.insert(wall.vertices.end(), {v.x(), v.y(), v.z()});
+  for (const auto& t : mesh.triangles) wall.faces.insert(wall.faces.end(), {t[0], t[1], t[2]});
+  auto edges = [](const std::string& label, render::Rgb color, const std::vector<std::array<geometry::Vec3, 2>>& list) {
+    render::PreviewLayer layer{label, color, {}, {}};
+    for (const auto& e : list) layer.segments.insert(layer.segments.end(), {e[0].x(), e[0].y(), e[0].z(), e[1].x(), e[1].y(), e[1].z()});
+    return layer;
+  };
+  std::vector<render::PreviewLayer> layers = {edges("boundary edges", kBoundaryColor, problems.boundary_edges),
+                                              edges("non-manifold edges", kNonManifoldColor, problems.non_manifold_edges),
+                                              edges("inconsistent edges", kInconsistentColor, problems.inconsistent_edges),
+                                              render::PreviewLayer{"degenerate triangles", kDegenerateColor, {}, {}}};
+  for (const auto& c : problems.degenerate_triangles) layers.back().points.insert(layers.back().points.end(), {c.x(), c.y(), c.z()});
+  render::write_png(path, render::render_mesh_preview(wall, layers, kPreviewWidth, kPreviewHeight));
+}
+
 }  // namespace
 
 int check_mesh_command(const CheckMeshFlags& f) {
@@ -28,6 +62,7 @@ int check_mesh_command(const CheckMeshFlags& f) {
   // assimp hands every format over with vertices expanded per face (OBJ included), so a duplicate
   // in the file cannot be told from the importer's expansion: welds are reported as a note.
   const geometry::MeshReport r = geometry::check_mesh(mesh, f.options, /*is_indexed_format=*/false);
+  if (!f.preview_out.empty()) write_preview(mesh, f.preview_out);
   if (f.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"scale\": %.9g,\n  \"vertices\": %zu,\n  \"triangles\": %zu,\n  \"components\": %zu,\n",
                 json_escape(f.file).c_str(), f.scale, r.vertices, r.triangles, r.components);
@@ -38,8 +73,8 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
                 r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
                 r.inconsistent_edges, r.signed_volume);
-    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"particles_estimate\": %.9g,\n", r.fill_height,
-                r.fluid_volume, r.particles_estimate);
+    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %.9g,\n",
+                r.fill_height, r.fluid_volume, r.fill_estimated ? "true" : "false", r.particles_estimate);
     std::printf("  \"sharp_concave_edges\": %zu,\n  \"narrow_gaps\": %zu,\n  \"large_triangles\": %zu,\n  \"small_triangles\": %zu,\n",
                 r.sharp_concave_edges, r.narrow_gaps, r.large_triangles, r.small_triangles);
     std::printf("  \"findings\": [");
@@ -59,7 +94,7 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.duplicate_vertices, r.degenerate_triangles);
     std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
     if (r.fluid_volume >= 0)
-      std::printf("  fill to %.4g m: %.6g m^3 of fluid%s\n", r.fill_height, r.fluid_volume,
+      std::printf("  fill to %.4g m: %s%.6g m^3 of fluid%s\n", r.fill_height, r.fill_estimated ? "about " : "", r.fluid_volume,
                   r.particles_estimate >= 0 ? fmt::format(", about {:.0f} particles at l0 = {} m", r.particles_estimate, f.options.l0).c_str() : "");
     for (const auto& finding : r.findings)
       std::printf("  %s: %s; %s\n", finding.severity == geometry::Verdict::unusable ? "error" : finding.severity == geometry::Verdict::warnings ? "warning" : "note",

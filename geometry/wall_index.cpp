@@ -3,12 +3,15 @@
 
 #include "core/error.hpp"
 #include "geometry/primitives.hpp"
+#include "geometry/winding_number.hpp"
 
 #include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <numeric>
 
 namespace slosh::geometry {
 namespace {
@@ -73,7 +76,7 @@ RTCDevice shared_device() {
 
 class TriangleIndex final : public WallIndex {
  public:
-  explicit TriangleIndex(TriangleMesh mesh) : mesh_(std::move(mesh)) {
+  TriangleIndex(TriangleMesh mesh, InsideTest inside) : mesh_(std::move(mesh)) {
     if (mesh_.triangles.empty()) throw InputError("wall mesh has no triangles");
     normals_.reserve(mesh_.triangles.size());
     for (const auto& t : mesh_.triangles) {
@@ -102,6 +105,8 @@ class TriangleIndex final : public WallIndex {
       for (int k = 0; k < 3; ++k) edges += (mesh_.vertices[t[(k + 1) % 3]] - mesh_.vertices[t[k]]).norm();
     const double mean_edge = mesh_.triangles.empty() ? 1.0 : edges / (3.0 * static_cast<double>(mesh_.triangles.size()));
     piece_length_ = std::max(kPieceEdges * mean_edge, kMinPieceLength);
+    if (inside == InsideTest::winding_number || (inside == InsideTest::automatic && !is_watertight(mesh_)))
+      winding_ = std::make_unique<WindingTree>(mesh_);
   }
   ~TriangleIndex() override { rtcReleaseScene(scene_); }
   TriangleIndex(const TriangleIndex&) = delete;
@@ -184,6 +189,7 @@ class TriangleIndex final : public WallIndex {
   }
 
   bool contains(const Vec3& p) const override {
+    if (winding_) return winding_->contains(p);
     // Three rays in skew directions; the majority of parities decides (robust to a ray grazing an
     // edge or passing a small hole).
     static const Vec3 dirs[3] = {Vec3(0.5773, 0.5774, 0.5775).normalized(), Vec3(-0.7071, 0.1, 0.6999).normalized(),
@@ -231,10 +237,41 @@ class TriangleIndex final : public WallIndex {
     return hits;
   }
 
+  // Every edge shared by exactly two triangles, vertices taken by position: STL repeats each
+  // vertex per face, and assimp's join keeps them apart because their normals differ.
+  static bool is_watertight(const TriangleMesh& m) {
+    std::vector<int> by_position(m.vertices.size());
+    std::iota(by_position.begin(), by_position.end(), 0);
+    const auto less = [&](int a, int b) {
+      return std::lexicographical_compare(m.vertices[a].data(), m.vertices[a].data() + 3, m.vertices[b].data(), m.vertices[b].data() + 3);
+    };
+    std::sort(by_position.begin(), by_position.end(), less);
+    std::vector<std::uint32_t> id(m.vertices.size());
+    for (std::size_t k = 0; k < by_position.size(); ++k)
+      id[by_position[k]] = k > 0 && m.vertices[by_position[k]] == m.vertices[by_position[k - 1]] ? id[by_position[k - 1]]
+                                                                                               : static_cast<std::uint32_t>(k);
+    std::vector<std::uint64_t> edges;
+    edges.reserve(3 * m.triangles.size());
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = id[t[k]], b = id[t[(k + 1) % 3]];
+        edges.push_back((std::uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t s = 0; s < edges.size();) {
+      std::size_t e = s;
+      while (e < edges.size() && edges[e] == edges[s]) ++e;
+      if (e - s != 2) return false;
+      s = e;
+    }
+    return true;
+  }
+
   TriangleMesh mesh_;
   std::vector<Vec3> normals_;
   RTCScene scene_ = nullptr;
   Aabb bounds_;
+  std::unique_ptr<WindingTree> winding_;  // only for a mesh that is not watertight
 };
 
 class SegmentIndex final : public WallIndex {
@@ -307,7 +344,9 @@ class SegmentIndex final : public WallIndex {
 
 }  // namespace
 
-std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh) { return std::make_unique<TriangleIndex>(std::move(mesh)); }
+std::unique_ptr<WallIndex> make_triangle_index(TriangleMesh mesh, InsideTest inside) {
+  return std::make_unique<TriangleIndex>(std::move(mesh), inside);
+}
 std::unique_ptr<WallIndex> make_segment_index(Polyline2D lines) { return std::make_unique<SegmentIndex>(std::move(lines)); }
 
 }  // namespace slosh::geometry

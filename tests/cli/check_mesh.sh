@@ -26,6 +26,17 @@ with open(os.path.join(d, "truncated.stl"), "wb") as f:
     f.write(b"\0" * 80 + (1000).to_bytes(4, "little") + b"\0" * 60)
 with open(os.path.join(d, "garbage.ply"), "wb") as f:
     f.write(b"\x01\x02 not a mesh \xff\xfe" * 10)
+with open(os.path.join(d, "no-end-header.ply"), "w") as f:  # assimp 5.2 hangs on this unless we refuse it first
+    f.write("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n0 0 0\n1 0 0\n0 1 0\n")
+with open(os.path.join(d, "bad-index.off"), "w") as f:  # a face past the vertex list aborted assimp's triangulation
+    f.write("OFF\n4 4 6\n0 0 0\n1 0 0 \n\n01 10 0 1\n3 0 2 9\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+with open(os.path.join(d, "junk-faces.ply"), "w") as f:  # wrong primitive flags aborted assimp's triangulation
+    f.write("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\n"
+            "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 0\n3 0 2 1\n3 0 nt vertex 4\n"
+            "property1 3\n3 0 3 2\n3 1 2 3\n")
+with open(os.path.join(d, "empty-faces.ply"), "wb") as f:  # only empty faces: the same abort
+    f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+            b"element face 4\nproperty list uchar int vertex_indices\nend_header\n" + b"\0" * 48 + b"\0" * 4)
 with open(os.path.join(d, "lines.obj"), "w") as f:
     f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n")
 with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a PLY name
@@ -34,7 +45,7 @@ with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a P
 PY
 expect() {  # file, status, text
   local out rc
-  out=$("$slosh" check-mesh "$work/$1" --l0 0.05 2>&1); rc=$?
+  out=$(timeout 60 "$slosh" check-mesh "$work/$1" --l0 0.05 2>&1); rc=$?
   if [ "$rc" -ne "$2" ] || ! grep -q -- "$3" <<<"$out"; then
     echo "FAIL $1: status $rc (want $2), output:"; echo "$out"; fail=1
   else echo "ok   $1: status $rc, '$3'"; fi
@@ -48,10 +59,38 @@ expect empty.stl 2 "empty"
 expect truncated.stl 2 "cannot be read"
 expect garbage.ply 2 "cannot be read"
 expect lines.obj 2 "no triangles"
+expect no-end-header.ply 2 "no end_header line"
+expect bad-index.off 2 "cannot be read"
+expect junk-faces.ply 2 "verdict: not usable"
+expect empty-faces.ply 2 "no triangles"
 expect wrong-extension.ply 2 "cannot be read"
 json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)
 python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_edges"]==3 and r["exit_status"]==1, r' "$json" \
   && echo "ok   --json" || { echo "FAIL --json: $json"; fail=1; }
 "$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.stl" > /dev/null 2>&1
 expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
+# --preview: boundary edges are drawn in red (230, 25, 25), inconsistent ones in orange (255, 140, 0)
+# (app/check_mesh.cpp, the README's colour key); a clean box has neither.
+count_color() {  # png, r, g, b: how many pixels have exactly that colour
+  /usr/bin/python3 -c 'import sys, numpy as np, matplotlib.image as im
+a = np.rint(im.imread(sys.argv[1])[:, :, :3] * 255).astype(int)
+print(int(np.all(a == [int(v) for v in sys.argv[2:5]], axis=2).sum()))' "$@"
+}
+for f in clean open flipped; do
+  timeout 60 "$slosh" check-mesh "$work/$f.obj" --preview "$work/$f.png" > /dev/null 2>&1
+  [ -s "$work/$f.png" ] || { echo "FAIL --preview wrote no $f.png"; fail=1; }
+done
+red_open=$(count_color "$work/open.png" 230 25 25); red_clean=$(count_color "$work/clean.png" 230 25 25)
+orange_flipped=$(count_color "$work/flipped.png" 255 140 0); orange_clean=$(count_color "$work/clean.png" 255 140 0)
+if [ "$red_open" -gt 500 ] && [ "$red_clean" -eq 0 ] && [ "$orange_flipped" -gt 300 ] && [ "$orange_clean" -eq 0 ]; then
+  echo "ok   --preview: red $red_open px on the open box, orange $orange_flipped px on the flipped one, none on the clean box"
+else
+  echo "FAIL --preview: red open $red_open, red clean $red_clean, orange flipped $orange_flipped, orange clean $orange_clean"; fail=1
+fi
+out=$(timeout 60 "$slosh" check-mesh "$work/clean.obj" --preview "$work/no-such-folder/x.png" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "folder .* does not exist" <<<"$out" && [ ! -e "$work/no-such-folder" ]; then echo "ok   --preview to a missing folder: status 2"
+else echo "FAIL --preview to a missing folder: status $rc, $out"; fail=1; fi
+out=$(timeout 60 "$slosh" check-mesh "$work/clean.obj" --preview "$work" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "is a folder" <<<"$out"; then echo "ok   --preview onto a folder: status 2"
+else echo "FAIL --preview onto a folder: status $rc, $out"; fail=1; fi
 exit $fail
