@@ -41,7 +41,7 @@ import sloshing_report  # noqa: E402  (T1, probes(), upward_crossings())
 
 # The phases of summary.json's phase_seconds that make up a step ("output" is the writer's, not
 # the step's; the split is of the step time, as in hydrostatic_report.py).
-STEP_PHASES = ["neighbours", "wall_queries", "wall_terms", "explicit", "collision", "operators", "ppe_assembly",
+STEP_PHASES = ["reorder", "neighbours", "wall_queries", "wall_terms", "explicit", "collision", "operators", "ppe_assembly", "ppe_setup",
                "ppe_solve", "correction", "guard", "checks"]
 
 # hydrostatic_report.evaluate() also computes error_max over [1 s, end]: the window needs probe
