@@ -60,37 +60,6 @@ double diagonal_of(const SparseRows& A, Eigen::Index i) {
 
 CsrView view_of(const CsrMatrix& M) { return {M.rows, M.cols, M.start.data(), M.col.data(), M.val.data()}; }
 
-// C = X Y (Gustavson, row by row with a position marker per column of Y). Columns within a row
-// come in first-touch order, which is deterministic.
-void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C, std::vector<int>& marker) {
-  C.rows = X.rows;
-  C.cols = Y.cols;
-  C.start.resize(X.rows + 1);
-  C.col.clear();
-  C.val.clear();
-  marker.assign(Y.cols, -1);
-  C.start[0] = 0;
-  for (std::size_t i = 0; i < X.rows; ++i) {
-    const int row_begin = static_cast<int>(C.col.size());
-    for (int k = X.start[i]; k < X.start[i + 1]; ++k) {
-      const double a = X.val[k];
-      const std::size_t j = static_cast<std::size_t>(X.col[k]);
-      for (int l = Y.start[j]; l < Y.start[j + 1]; ++l) {
-        const int c = Y.col[l];
-        int& at = marker[static_cast<std::size_t>(c)];
-        if (at < row_begin) {
-          at = static_cast<int>(C.col.size());
-          C.col.push_back(c);
-          C.val.push_back(a * Y.val[l]);
-        } else {
-          C.val[static_cast<std::size_t>(at)] += a * Y.val[l];
-        }
-      }
-    }
-    C.start[i + 1] = static_cast<int>(C.col.size());
-  }
-}
-
 void transpose(const CsrMatrix& M, CsrMatrix& T) {
   T.rows = M.cols;
   T.cols = M.rows;
@@ -133,24 +102,24 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
 
     // Diagonal, and the l1 smoother's blocks.
     diag_.resize(m);
-    for (std::size_t i = 0; i < m; ++i) {
+    for_rows(m, [&](std::size_t i) {
       double d = 0.0;
       for (int k = A.start[i]; k < A.start[i + 1]; ++k)
         if (static_cast<std::size_t>(A.col[k]) == i) d += A.val[k];
-      if (!(d > 0.0)) return false;
       diag_[i] = d;
-    }
+    });
+    for (std::size_t i = 0; i < m; ++i)
+      if (!(diag_[i] > 0.0)) return false;
     L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, threads);
     L.inv_l1_diag.resize(static_cast<Eigen::Index>(m));
-    for (std::size_t b = 0; b < L.blocks; ++b) {
-      const BlockRange r = block_range(m, L.blocks, b);
-      for (std::size_t i = r.begin; i < r.end; ++i) {
+    for_blocks(m, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
         double d = diag_[i];
         for (int k = A.start[i]; k < A.start[i + 1]; ++k)
-          if (static_cast<std::size_t>(A.col[k]) < r.begin || static_cast<std::size_t>(A.col[k]) >= r.end) d += std::abs(A.val[k]);
+          if (static_cast<std::size_t>(A.col[k]) < begin || static_cast<std::size_t>(A.col[k]) >= end) d += std::abs(A.val[k]);
         L.inv_l1_diag[static_cast<Eigen::Index>(i)] = 1.0 / d;
       }
-    }
+    });
     if (m <= static_cast<std::size_t>(options_.coarse_rows) || used_ >= static_cast<std::size_t>(options_.max_levels)) break;
 
     // Strong connections: |a_ij| >= theta sqrt(m_i m_j), m_i the largest off-diagonal of row i (the
@@ -159,26 +128,29 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     // ones into its diagonal; it smooths the prolongator, so P and the coarse operators stay
     // sparse. lambda: the Gershgorin bound of lambda_max(D_F^-1 A_F).
     row_max_.resize(m);
-    for (std::size_t i = 0; i < m; ++i) {
+    for_rows(m, [&](std::size_t i) {
       double top = 0.0;
       for (int k = A.start[i]; k < A.start[i + 1]; ++k)
         if (static_cast<std::size_t>(A.col[k]) != i) top = std::max(top, std::abs(A.val[k]));
       row_max_[i] = top;
-    }
-    strong_begin_.assign(m + 1, 0);
-    strong_.clear();
-    strong_value_.clear();
+    });
+    // Row i's strong entries sit at [A.start[i], strong_end_[i]) of strong_ (a subset of its row).
+    strong_.resize(A.nonzeros());
+    strong_value_.resize(A.nonzeros());
+    strong_end_.resize(m);
     filtered_diag_.resize(m);
+    row_lambda_.resize(m);
     const double theta = options_.strength_threshold;
-    double lambda = 0.0;
-    for (std::size_t i = 0; i < m; ++i) {
+    for_rows(m, [&](std::size_t i) {
       double d = diag_[i], off = 0.0;
+      int at = A.start[i];
       for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
         const std::size_t j = static_cast<std::size_t>(A.col[k]);
         if (j == i) continue;
         if (std::abs(A.val[k]) >= theta * std::sqrt(row_max_[i] * row_max_[j])) {
-          strong_.push_back(A.col[k]);
-          strong_value_.push_back(A.val[k]);
+          strong_[static_cast<std::size_t>(at)] = A.col[k];
+          strong_value_[static_cast<std::size_t>(at)] = A.val[k];
+          ++at;
           off += std::abs(A.val[k]);
         } else {
           d += A.val[k];
@@ -186,9 +158,11 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
       }
       if (!(d > 0.0)) d = diag_[i];  // lumping would empty the diagonal: keep the unfiltered one
       filtered_diag_[i] = d;
-      lambda = std::max(lambda, 1.0 + off / d);
-      strong_begin_[i + 1] = static_cast<int>(strong_.size());
-    }
+      row_lambda_[i] = 1.0 + off / d;
+      strong_end_[i] = at;
+    });
+    double lambda = 0.0;
+    for (std::size_t i = 0; i < m; ++i) lambda = std::max(lambda, row_lambda_[i]);
 
     // Aggregation (Vanek et al., three passes): roots whose strong neighbours are all free take
     // them; the rest join a neighbouring aggregate of the first pass; what remains groups itself.
@@ -197,16 +171,16 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       bool free = true;
-      for (int k = strong_begin_[i]; k < strong_begin_[i + 1] && free; ++k) free = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] < 0;
+      for (int k = A.start[i]; k < strong_end_[i] && free; ++k) free = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] < 0;
       if (!free) continue;
       aggregate_[i] = count;
-      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] = count;
+      for (int k = A.start[i]; k < strong_end_[i]; ++k) aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] = count;
       ++count;
     }
     first_pass_ = aggregate_;
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
-      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) {
+      for (int k = A.start[i]; k < strong_end_[i]; ++k) {
         const int a = first_pass_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
         if (a >= 0) {
           aggregate_[i] = a;
@@ -217,7 +191,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       aggregate_[i] = count;
-      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k) {
+      for (int k = A.start[i]; k < strong_end_[i]; ++k) {
         int& a = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
         if (a < 0) a = count;
       }
@@ -231,33 +205,52 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     P.rows = m;
     P.cols = static_cast<std::size_t>(count);
     P.start.resize(m + 1);
-    P.col.clear();
-    P.val.clear();
-    P.start[0] = 0;
-    marker_.assign(P.cols, -1);
-    for (std::size_t i = 0; i < m; ++i) {
-      const int row_begin = static_cast<int>(P.col.size());
+    // Row i of P: the aggregates of i and of its strong neighbours, first-touch order (at most
+    // 1 + strong count entries, merged by a linear search: rows are short).
+    auto prolongator_row = [&](std::size_t i, int* cols, double* vals) {
+      int n = 0;
       auto add = [&](int c, double v) {
-        int& at = marker_[static_cast<std::size_t>(c)];
-        if (at < row_begin) {
-          at = static_cast<int>(P.col.size());
-          P.col.push_back(c);
-          P.val.push_back(v);
-        } else {
-          P.val[static_cast<std::size_t>(at)] += v;
-        }
+        for (int e = 0; e < n; ++e)
+          if (cols[e] == c) { vals[e] += v; return; }
+        cols[n] = c;
+        vals[n] = v;
+        ++n;
       };
       add(aggregate_[i], 1.0 - omega);  // (1 - omega d_F / d_F) on the own aggregate
-      for (int k = strong_begin_[i]; k < strong_begin_[i + 1]; ++k)
+      for (int k = A.start[i]; k < strong_end_[i]; ++k)
         add(aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])],
             -omega * strong_value_[static_cast<std::size_t>(k)] / filtered_diag_[i]);
-      P.start[i + 1] = static_cast<int>(P.col.size());
+      return n;
+    };
+    // Pass 1 writes each row into the slots of its A row (strong entries are a subset, plus the
+    // own aggregate in the diagonal's slot), pass 2 compacts.
+    P.col.resize(A.nonzeros() + m);
+    P.val.resize(A.nonzeros() + m);
+    for_rows(m, [&](std::size_t i) {
+      const std::size_t slot = static_cast<std::size_t>(A.start[i]) + i;
+      P.start[i + 1] = prolongator_row(i, P.col.data() + slot, P.val.data() + slot);
+    });
+    P.start[0] = 0;
+    row_slot_.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      row_slot_[i] = P.start[i + 1];
+      P.start[i + 1] = P.start[i] + row_slot_[i];
     }
+    // Compaction moves entries only towards the front (P.start[i] <= A.start[i] + i): serial.
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t from = static_cast<std::size_t>(A.start[i]) + i, to = static_cast<std::size_t>(P.start[i]);
+      for (int e = 0; e < row_slot_[i]; ++e) {
+        P.col[to + static_cast<std::size_t>(e)] = P.col[from + static_cast<std::size_t>(e)];
+        P.val[to + static_cast<std::size_t>(e)] = P.val[from + static_cast<std::size_t>(e)];
+      }
+    }
+    P.col.resize(static_cast<std::size_t>(P.start[m]));
+    P.val.resize(static_cast<std::size_t>(P.start[m]));
     transpose(P, L.R);
-    multiply(A, view_of(P), L.AP, marker_);
+    multiply(A, view_of(P), L.AP);
     const CsrView R = view_of(L.R), AP = view_of(L.AP);
     Level& C = next_level();
-    multiply(R, AP, C.owned, marker_);
+    multiply(R, AP, C.owned);
     C.A = view_of(C.owned);
   }
   // Coarsest level: sparse LDL^T (symmetric, so its rows are its columns).
@@ -269,6 +262,53 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
   coarse.setFromTriplets(coarse_entries_.begin(), coarse_entries_.end());
   coarse_.compute(coarse);
   return coarse_.info() == Eigen::Success;
+}
+
+// C = X Y (Gustavson, row by row with a position marker per column of Y), in two passes over
+// static row blocks: count each row's entries, then fill; columns within a row come in first-touch
+// order, the same whatever the thread count.
+void AmgPreconditioner::multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C) {
+  C.rows = X.rows;
+  C.cols = Y.cols;
+  C.start.resize(X.rows + 1);
+  const std::size_t blocks = static_cast<std::size_t>(std::max(1, thread_count()));
+  markers_.resize(blocks);
+  auto each_row = [&](std::size_t block, std::size_t begin, std::size_t end, bool fill) {
+    std::vector<int>& marker = markers_[block];
+    marker.assign(Y.cols, -1);
+    for (std::size_t i = begin; i < end; ++i) {
+      const int row = static_cast<int>(i);
+      int n = 0;
+      const std::size_t base = fill ? static_cast<std::size_t>(C.start[i]) : 0;
+      for (int k = X.start[i]; k < X.start[i + 1]; ++k) {
+        const double a = X.val[k];
+        const std::size_t j = static_cast<std::size_t>(X.col[k]);
+        for (int l = Y.start[j]; l < Y.start[j + 1]; ++l) {
+          const int c = Y.col[l];
+          int& at = marker[static_cast<std::size_t>(c)];
+          if (!fill) {
+            if (at != row) { at = row; ++n; }
+            continue;
+          }
+          if (at < static_cast<int>(base)) {
+            at = static_cast<int>(base) + n;
+            C.col[base + static_cast<std::size_t>(n)] = c;
+            C.val[base + static_cast<std::size_t>(n)] = a * Y.val[l];
+            ++n;
+          } else {
+            C.val[static_cast<std::size_t>(at)] += a * Y.val[l];
+          }
+        }
+      }
+      if (!fill) C.start[i + 1] = n;
+    }
+  };
+  for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, false); });
+  C.start[0] = 0;
+  for (std::size_t i = 0; i < X.rows; ++i) C.start[i + 1] += C.start[i];
+  C.col.resize(static_cast<std::size_t>(C.start[X.rows]));
+  C.val.resize(static_cast<std::size_t>(C.start[X.rows]));
+  for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, true); });
 }
 
 double AmgPreconditioner::operator_complexity() const {

@@ -91,14 +91,16 @@ class AmgPreconditioner {
   };
   void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
   void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C);
 
   AmgOptions options_;
   std::vector<Level> levels_;  // the first used_ are this build's
   std::size_t used_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
-  std::vector<int> aggregate_, first_pass_, strong_begin_, strong_, marker_;
-  std::vector<double> diag_, row_max_, filtered_diag_, strong_value_;
+  std::vector<int> aggregate_, first_pass_, strong_end_, strong_, row_slot_;
+  std::vector<std::vector<int>> markers_;  // one column marker per row block
+  std::vector<double> diag_, row_max_, filtered_diag_, strong_value_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
 };
 
