@@ -372,12 +372,29 @@ class GStoP final : public WallModel<D> {
   void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
              const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
-    const int per_contact = points_per_contact(model);
-    out.layout(n, [&](std::size_t i) { return contacts.count[i] * per_contact; });
     const bool paper = model.options.stamp == "paper";
     const int layers = paper ? 1 : layer_count(model);
     const int half = paper ? 1 : lateral_reach(model);
     const double l0 = model.l0, re = model.re, rho = model.fluid.density;
+    // A point at |off| = re to round-off may pass the build's w > 0 test: count it too.
+    constexpr double kSlotSlack = 1e-9;
+    // Slots per particle: the stamp points within re of it (the only ones that can be kept). In 3D
+    // the layered stamp has 50 points per contact and at most 22 lie within re, so reserving the
+    // full stamp held most of a near-wall particle's memory in empty slots.
+    out.layout(n, [&](std::size_t i) {
+      int slots = 0;
+      const int bmax = (D == 3) ? half : 0;
+      for (int c = 0; c < contacts.count[i]; ++c) {
+        const double d = contacts.contact[i][c].distance;
+        for (int m = 0; m < layers; ++m) {
+          const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
+          for (int a = -half; a <= half; ++a)
+            for (int b = -bmax; b <= bmax; ++b)
+              if (std::sqrt(depth * depth + (a * a + b * b) * l0 * l0) < re * (1.0 + kSlotSlack)) ++slots;
+        }
+      }
+      return slots;
+    });
     const double support_needed = kMirrorSupportFraction * (1.0 + model.n0);
     parallel_for(n, [&](std::size_t i) {
       int k = out.offsets[i];

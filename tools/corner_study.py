@@ -13,7 +13,7 @@ writes into DIR:
   error-l0.png        error against l0, with the observed convergence order (Fig. 8);
   error-walltime.png  error against wall time.
 Usage: tools/corner_study.py [--out DIR] [--models gstop,erp] [--angles 90,45,30] [--l0 0.02,0.01]
-                             [--dims 2] [--end 5] [--threads N]
+                             [--dims 2] [--end 5] [--threads N] [--reuse]
 Runs under Debian's /usr/bin/python3 (numpy, matplotlib, h5py).
 """
 import argparse
@@ -63,6 +63,8 @@ def main():
     ap.add_argument("--stamps", default="layered", help="G-StoP stamp variants to run (layered,paper); ERP has none")
     ap.add_argument("--end", type=float, default=5.0)
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--reuse", action="store_true",
+                    help="keep a run whose folder already holds a completed summary.json (from an earlier call with the same settings)")
     args = ap.parse_args()
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
@@ -81,8 +83,17 @@ def main():
                         cmd += ["--set", f"model.stamp={stamp}"]
                     if args.threads:
                         cmd += ["--threads", str(args.threads)]
-                    print("running:", " ".join(cmd), flush=True)
-                    rc = subprocess.call(cmd)
+                    summary_path = os.path.join(run_dir, "summary.json")
+                    reused = False
+                    if args.reuse and os.path.exists(summary_path):
+                        with open(summary_path) as f:
+                            reused = json.load(f).get("completed", False)
+                    if reused:
+                        print("reusing:", run_dir, flush=True)
+                        rc = 0
+                    else:
+                        print("running:", " ".join(cmd), flush=True)
+                        rc = subprocess.call(cmd)
                     with open(os.path.join(run_dir, "summary.json")) as f:
                         s = json.load(f)
                     t, p = read_probe(run_dir)
