@@ -7,26 +7,85 @@
 #include <assimp/scene.h>
 
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace slosh::geometry {
 namespace {
 
 // assimp 5.2's PLY reader never returns on a header without an "end_header" line (found by
 // tests/fuzz; a truncated export is enough), so a file that opens as PLY must have one before
-// assimp sees it. assimp takes a file for PLY by its extension or by the leading "ply".
-void require_ply_header_end(const std::string& path) {
+// assimp sees it; and it reserves whatever a count says before reading the rows, so a damaged
+// count (an ASCII face list of "333...3" indices, found by tests/fuzz) asked for 7 GB from a
+// 300-byte file. Counts are therefore checked against what the file can hold: every element row
+// takes at least one byte, and in ASCII every list count at most the tokens left on its line.
+// assimp takes a file for PLY by its extension or by the leading "ply".
+void check_ply(const std::string& path, std::uintmax_t file_size) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY
+  struct Element {
+    std::string name;
+    double count = 0;
+    std::vector<bool> is_list;  // per property
+  };
+  std::vector<Element> elements;
+  bool ascii = false, header_done = false;
+  int line_number = 1;
   while (std::getline(in, line)) {
+    ++line_number;
     std::istringstream words(line);
     std::string first;
     words >> first;
-    if (first == "end_header") return;
+    if (first == "end_header") {
+      header_done = true;
+      break;
+    }
+    if (first == "format") {
+      std::string kind;
+      words >> kind;
+      ascii = kind == "ascii";
+    } else if (first == "element") {
+      Element e;
+      words >> e.name >> e.count;
+      if (!words || !(e.count >= 0) || e.count > static_cast<double>(file_size))
+        throw InputError(fmt::format("{}:{}: PLY element \"{}\" declares {} rows, more than a {}-byte file can hold; export the tank again",
+                                     path, line_number, e.name, e.count, file_size));
+      elements.push_back(e);
+    } else if (first == "property" && !elements.empty()) {
+      std::string type;
+      words >> type;
+      elements.back().is_list.push_back(type == "list");
+    }
   }
-  throw InputError(fmt::format("{}: PLY header has no end_header line (truncated or corrupt header); export the tank again", path));
+  if (!header_done)
+    throw InputError(fmt::format("{}: PLY header has no end_header line (truncated or corrupt header); export the tank again", path));
+  if (!ascii) return;
+  for (const Element& e : elements)
+    for (double row = 0; row < e.count; ++row) {
+      if (!std::getline(in, line)) return;  // a short file: assimp reports it
+      ++line_number;
+      std::istringstream words(line);
+      std::vector<std::string> tokens;
+      for (std::string t; words >> t;) tokens.push_back(t);
+      std::size_t at = 0;
+      for (bool list : e.is_list) {
+        if (at >= tokens.size()) break;
+        if (!list) {
+          ++at;
+          continue;
+        }
+        char* end = nullptr;
+        const double count = std::strtod(tokens[at].c_str(), &end);
+        const double left = static_cast<double>(tokens.size() - at - 1);
+        if (end == tokens[at].c_str() || !(count >= 0) || count > left)
+          throw InputError(fmt::format("{}:{}: PLY {} list count \"{}\" does not match the {} values on its line; export the tank again",
+                                       path, line_number, e.name, tokens[at], left));
+        at += 1 + static_cast<std::size_t>(count);
+      }
+    }
 }
 
 }  // namespace
@@ -39,7 +98,7 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   if (fs::file_size(path, ec) == 0) throw InputError(fmt::format("{}: mesh file is empty; export the tank again", path));
   if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
 
-  require_ply_header_end(path);
+  check_ply(path, fs::file_size(path, ec));
 
   Assimp::Importer importer;
   // Two passes, because assimp aborts the process on two kinds of malformed file (found by

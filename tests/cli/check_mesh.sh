@@ -37,6 +37,11 @@ with open(os.path.join(d, "junk-faces.ply"), "w") as f:  # wrong primitive flags
 with open(os.path.join(d, "empty-faces.ply"), "wb") as f:  # only empty faces: the same abort
     f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
             b"element face 4\nproperty list uchar int vertex_indices\nend_header\n" + b"\0" * 48 + b"\0" * 4)
+with open(os.path.join(d, "huge-list.ply"), "w") as f:  # assimp reserved 7 GB for this face list count (tests/fuzz)
+    f.write("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+            "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3333333333333333333 0 2 1\n")
+with open(os.path.join(d, "huge-count.ply"), "w") as f:  # more rows than the file has bytes
+    f.write("ply\nformat binary_little_endian 1.0\nelement vertex 900000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n")
 with open(os.path.join(d, "lines.obj"), "w") as f:
     f.write("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n")
 with open(os.path.join(d, "wrong-extension.ply"), "w") as f:  # an OBJ under a PLY name
@@ -61,7 +66,9 @@ expect garbage.ply 2 "cannot be read"
 expect lines.obj 2 "no triangles"
 expect no-end-header.ply 2 "no end_header line"
 expect bad-index.off 2 "cannot be read"
-expect junk-faces.ply 2 "verdict: not usable"
+expect junk-faces.ply 2 "junk-faces.ply:16: PLY face list count"
+expect huge-list.ply 2 "huge-list.ply:13: PLY face list count"
+expect huge-count.ply 2 "more than a"
 expect empty-faces.ply 2 "no triangles"
 expect wrong-extension.ply 2 "cannot be read"
 json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)

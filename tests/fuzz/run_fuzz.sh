@@ -59,7 +59,7 @@ echo "run_fuzz: fuzzing for $seconds s from $(ls "$root/tests/fuzz/corpus" | wc 
 status=0
 # -detect_leaks=0 turns off libFuzzer's leak scan after every new input (2 s each here, a hundred
 # times the input itself); leaks are still checked once, at exit.
-"$out/import_fuzz" -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -detect_leaks=0 -print_final_stats=1 \
+"$out/import_fuzz" -seed=1 -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -detect_leaks=0 -print_final_stats=1 \
   -artifact_prefix="$out/artifacts/" "$out/work-corpus" "$root/tests/fuzz/corpus" > "$out/fuzz.log" 2>&1 || status=$?
 grep -v -e ' NEW ' -e ' REDUCE ' -e ' pulse ' -e ' INITED ' "$out/fuzz.log" | tail -40
 if [ "$status" -ne 0 ]; then
