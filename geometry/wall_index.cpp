@@ -61,6 +61,18 @@ struct CandidateSink {
   }
 };
 
+// An Embree point query about centre, its radius rounded up so that Embree's single-precision
+// culling never drops a primitive the double-precision callback would accept.
+RTCPointQuery point_query(const Vec3& centre, double radius) {
+  RTCPointQuery query;
+  query.x = static_cast<float>(centre.x());
+  query.y = static_cast<float>(centre.y());
+  query.z = static_cast<float>(centre.z());
+  query.time = 0.0f;
+  query.radius = static_cast<float>(radius * (1.0 + kEmbreeRadiusMargin) + kEmbreeRadiusFloor);
+  return query;
+}
+
 Vec3 oriented(const Vec3& normal, const Vec3& point, const Vec3& query) {
   return (query - point).dot(normal) >= 0.0 ? normal : -normal;
 }
@@ -119,12 +131,7 @@ class TriangleIndex final : public WallIndex {
       double radius;
       CandidateSink sink;
     } ctx{this, p, radius, CandidateSink{out}};
-    RTCPointQuery query;
-    query.x = static_cast<float>(p.x());
-    query.y = static_cast<float>(p.y());
-    query.z = static_cast<float>(p.z());
-    query.time = 0.0f;
-    query.radius = static_cast<float>(radius * (1.0 + kEmbreeRadiusMargin) + kEmbreeRadiusFloor);
+    RTCPointQuery query = point_query(p, radius);
     RTCPointQueryContext qctx;
     rtcInitPointQueryContext(&qctx);
     rtcPointQuery(scene_, &query, &qctx, [](RTCPointQueryFunctionArguments* args) -> bool {
@@ -160,12 +167,7 @@ class TriangleIndex final : public WallIndex {
       const double t0 = static_cast<double>(k) / pieces, t1 = static_cast<double>(k + 1) / pieces;
       const Vec3 mid = p + 0.5 * (t0 + t1) * (q - p);
       const double reach = 0.5 * (t1 - t0) * length;
-      RTCPointQuery query;
-      query.x = static_cast<float>(mid.x());
-      query.y = static_cast<float>(mid.y());
-      query.z = static_cast<float>(mid.z());
-      query.time = 0.0f;
-      query.radius = static_cast<float>(reach * (1.0 + kEmbreeRadiusMargin) + kEmbreeRadiusFloor);
+      RTCPointQuery query = point_query(mid, reach);
       RTCPointQueryContext qctx;
       rtcInitPointQueryContext(&qctx);
       rtcPointQuery(scene_, &query, &qctx, [](RTCPointQueryFunctionArguments* args) -> bool {

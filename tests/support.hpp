@@ -2,6 +2,7 @@
 // Shared fixtures: lattices, perturbations, temporary files.
 #include "engine/model.hpp"
 #include "engine/neighbours.hpp"
+#include "geometry/mesh.hpp"
 
 #include <random>
 #include <string>
@@ -42,6 +43,10 @@ engine::NeighbourList neighbours_of(const std::vector<engine::Vec<D>>& pts, doub
 }
 
 // Writes text to a fresh file in a per-test temporary folder and returns its path.
+// A UV sphere of radius r (m), seg segments around and rings bands from pole to pole; closed,
+// normals outward.
+geometry::TriangleMesh uv_sphere(double r, int seg, int rings);
+
 std::string write_temp(const std::string& name, const std::string& text);
 std::string temp_dir();
 

@@ -10,31 +10,12 @@
 
 using namespace slosh::geometry;
 
+using slosh::test::uv_sphere;
+
 namespace {
 
 MeshReport check(const TriangleMesh& m, bool indexed = true, MeshCheckOptions o = {}) { return check_mesh(m, o, indexed); }
 
-// A UV sphere of radius r with the given segments; closed and outward.
-TriangleMesh uv_sphere(double r, int seg, int rings) {
-  TriangleMesh m;
-  m.vertices.emplace_back(0, 0, -r);
-  for (int i = 1; i < rings; ++i)
-    for (int j = 0; j < seg; ++j) {
-      const double th = M_PI * i / rings - M_PI / 2, ph = 2 * M_PI * j / seg;
-      m.vertices.emplace_back(r * std::cos(th) * std::cos(ph), r * std::cos(th) * std::sin(ph), r * std::sin(th));
-    }
-  m.vertices.emplace_back(0, 0, r);
-  const int top = static_cast<int>(m.vertices.size()) - 1;
-  auto at = [&](int i, int j) { return 1 + (i - 1) * seg + (j % seg); };
-  for (int j = 0; j < seg; ++j) m.triangles.push_back({0, at(1, j + 1), at(1, j)});
-  for (int i = 1; i + 1 < rings; ++i)
-    for (int j = 0; j < seg; ++j) {
-      m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
-      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
-    }
-  for (int j = 0; j < seg; ++j) m.triangles.push_back({top, at(rings - 1, j), at(rings - 1, j + 1)});
-  return m;
-}
 
 }  // namespace
 

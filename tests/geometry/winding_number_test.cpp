@@ -4,12 +4,16 @@
 #include "geometry/wall_index.hpp"
 #include "geometry/winding_number.hpp"
 
+#include "support.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <random>
 
 using namespace slosh::geometry;
+
+using slosh::test::uv_sphere;
 
 namespace {
 
@@ -18,27 +22,6 @@ namespace {
 // approximation cannot flip a point that is not within a hair of the surface or a hole.
 constexpr double kTreeTolerance = 0.02;
 
-// A UV sphere of radius r, closed and outward (as in mesh_check_test.cpp).
-TriangleMesh uv_sphere(double r, int seg, int rings) {
-  TriangleMesh m;
-  m.vertices.emplace_back(0, 0, -r);
-  for (int i = 1; i < rings; ++i)
-    for (int j = 0; j < seg; ++j) {
-      const double th = M_PI * i / rings - M_PI / 2, ph = 2 * M_PI * j / seg;
-      m.vertices.emplace_back(r * std::cos(th) * std::cos(ph), r * std::cos(th) * std::sin(ph), r * std::sin(th));
-    }
-  m.vertices.emplace_back(0, 0, r);
-  const int top = static_cast<int>(m.vertices.size()) - 1;
-  auto at = [&](int i, int j) { return 1 + (i - 1) * seg + (j % seg); };
-  for (int j = 0; j < seg; ++j) m.triangles.push_back({0, at(1, j + 1), at(1, j)});
-  for (int i = 1; i + 1 < rings; ++i)
-    for (int j = 0; j < seg; ++j) {
-      m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
-      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
-    }
-  for (int j = 0; j < seg; ++j) m.triangles.push_back({top, at(rings - 1, j), at(rings - 1, j + 1)});
-  return m;
-}
 
 // Drops the triangles whose centroid lies above z_cut: a hole around the top.
 TriangleMesh without_top(TriangleMesh m, double z_cut) {
