@@ -235,28 +235,35 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
       out[i] = (C[i] * G).trace();
       return;
     }
+    // The 2D sample points x = r_i +- l0 e_a, all summed in one pass over the neighbours.
+    const double re2 = re * re;
+    Vec<D> x[2 * D];
+    double wsum[2 * D], usum[2 * D];
+    for (int a = 0; a < D; ++a)
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        const int p = 2 * a + sgn;
+        x[p] = pos[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
+        wsum[p] = kernel_weight_squared((pos[i] - x[p]).squaredNorm(), re2);
+        usum[p] = wsum[p] * u[i][a];
+      }
+    auto add = [&](const Vec<D>& r, const Vec<D>& v) {
+      for (int p = 0; p < 2 * D; ++p) {
+        const double w = kernel_weight_squared((r - x[p]).squaredNorm(), re2);
+        wsum[p] += w;
+        usum[p] += w * v[p / 2];
+      }
+    };
+    for (int s = list.begin(i); s < list.end(i); ++s) {
+      const int j = list.index[s];
+      add(pos[j], u[j]);
+    }
+    if (walls)
+      for (int k = walls->begin(i); k < walls->end(i); ++k) add(pos[i] + walls->offset[k], walls->velocity[k]);
     double div = 0.0;
     for (int a = 0; a < D; ++a) {
-      double side[2];
-      for (int sgn = 0; sgn < 2; ++sgn) {
-        const Vec<D> x = pos[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
-        double wsum = kernel_weight((pos[i] - x).norm(), re);
-        double usum = wsum * u[i][a];
-        for (int s = list.begin(i); s < list.end(i); ++s) {
-          const int j = list.index[s];
-          const double w = kernel_weight((pos[j] - x).norm(), re);
-          wsum += w;
-          usum += w * u[j][a];
-        }
-        if (walls)
-          for (int k = walls->begin(i); k < walls->end(i); ++k) {
-            const double w = kernel_weight((pos[i] + walls->offset[k] - x).norm(), re);
-            wsum += w;
-            usum += w * walls->velocity[k][a];
-          }
-        side[sgn] = wsum > 0.0 ? usum / wsum : u[i][a];
-      }
-      div += (side[0] - side[1]) / (2.0 * l0);
+      const double plus = wsum[2 * a] > 0.0 ? usum[2 * a] / wsum[2 * a] : u[i][a];
+      const double minus = wsum[2 * a + 1] > 0.0 ? usum[2 * a + 1] / wsum[2 * a + 1] : u[i][a];
+      div += (plus - minus) / (2.0 * l0);
     }
     out[i] = div;
   });

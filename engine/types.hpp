@@ -19,6 +19,15 @@ inline double kernel_weight(double r, double re) {
   return s * s * s;
 }
 
+// The same kernel from the squared distance r2 = r^2 (re2 = re^2), for loops that test many points
+// against re and need no r: no square root. Equal to kernel_weight to round-off, and exactly zero
+// at and beyond re as r >= re implies r^2 >= re^2 in floating point too.
+inline double kernel_weight_squared(double r2, double re2) {
+  if (r2 >= re2) return 0.0;
+  const double s = 1.0 - r2 / re2;
+  return s * s * s;
+}
+
 // Lift a D-vector to 3D (z = 0 in 2D) and back, for geometry queries and output.
 template <int D>
 inline Eigen::Vector3d to3(const Vec<D>& v) {

@@ -12,6 +12,18 @@ TEST_CASE("kernel is one at the origin, zero at and beyond re", "[kernel]") {
   CHECK(kernel_weight(0.5 * re, re) == Approx(std::pow(1.0 - 0.25, 3)).epsilon(1e-15));
 }
 
+TEST_CASE("kernel from the squared distance equals the kernel to round-off, zero at and beyond re", "[kernel]") {
+  const double re = 0.021, re2 = re * re;
+  // Round-off: both forms evaluate (1 - s^2)^3 with s^2 rounded differently, a few ulps of 1.
+  constexpr double kRoundOff = 1e-14;
+  for (int k = 0; k <= 2000; ++k) {
+    const double r = re * k / 1000.0;  // 0 to 2 re
+    const double w = slosh::engine::kernel_weight_squared(r * r, re2);
+    REQUIRE(w == Approx(kernel_weight(r, re)).margin(kRoundOff));
+    if (r >= re) REQUIRE(w == 0.0);
+  }
+}
+
 TEST_CASE("kernel decreases monotonically inside its support", "[kernel]") {
   const double re = 1.0;
   double previous = kernel_weight(0.0, re);
