@@ -313,6 +313,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("neighbour_list_rebuilds", std::to_string(rebuilds));
   field("wall_queries", std::to_string(sim.wall_query_totals().queries));
   field("wall_queries_skipped", std::to_string(sim.wall_query_totals().skipped));
+  field("wall_queries_reused", std::to_string(sim.wall_query_totals().reused));
   field("phase_seconds", fmt::format("{{\"reorder\": {}, \"neighbours\": {}, \"wall_queries\": {}, \"wall_terms\": {}, \"explicit\": {}, \"collision\": {}, "
                                      "\"operators\": {}, \"ppe_assembly\": {}, \"ppe_setup\": {}, \"ppe_solve\": {}, \"correction\": {}, \"guard\": {}, "
                                      "\"checks\": {}, \"output\": {}}}",

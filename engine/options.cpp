@@ -16,6 +16,8 @@ void validate(const ModelOptions& m, const FluidOptions& f) {
   require(finite(m.l0) && m.l0 > 0.0, "simulation.l0", "the particle spacing must be a positive length in metres", m.l0);
   require(finite(m.re_ratio) && m.re_ratio > 1.0 && m.re_ratio <= 5.0, "model.re_ratio", "re/l0 must lie in (1, 5]; the paper uses 2.1", m.re_ratio);
   require(finite(m.neighbour_skin) && m.neighbour_skin >= 0.0 && m.neighbour_skin <= 2.0, "model.neighbour_skin", "must lie in [0, 2] (units of l0)", m.neighbour_skin);
+  require(finite(m.wall_reuse_distance) && m.wall_reuse_distance >= 0.0 && m.wall_reuse_distance <= 0.5, "model.wall_reuse_distance",
+          "must lie in [0, 0.5] (units of l0; 0 queries the walls every time)", m.wall_reuse_distance);
   require(m.reorder_interval >= 0, "model.reorder_interval", "must be >= 0 (steps between particle sorts; 0 never sorts)", m.reorder_interval);
   require(finite(m.courant) && m.courant > 0.0 && m.courant <= 1.0, "model.courant", "the Courant number must lie in (0, 1]; the paper uses 0.2", m.courant);
   require(finite(m.dt_max) && m.dt_max >= 0.0, "simulation.dt_max", "must be >= 0 s (0 picks the gravity-wave bound)", m.dt_max);

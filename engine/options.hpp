@@ -45,6 +45,10 @@ struct ModelOptions {
   // that neighbours sit close in memory; 0 never sorts. Physical results do not depend on it
   // (tested to round-off); the order of sums does.
   int reorder_interval = 20;
+  // Wall-query reuse, in l0: a near-wall particle that has moved less than this relative to its
+  // wall since its last closest-point query keeps the primitives that query found and recomputes
+  // its contacts on them alone (walls.hpp, update_contacts); 0 queries every time.
+  double wall_reuse_distance = 0.1;
   double dt_max = 0.0;        // s, upper bound of dt; 0 = C l0 / sqrt(2 g H) with H the initial fluid height
   double viscous_dt_ratio = 0.125;  // dt <= ratio l0^2 / nu (explicit diffusion limit)
 

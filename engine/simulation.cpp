@@ -41,6 +41,7 @@ void Simulation<D>::query_walls(const std::vector<Vec<D>>& positions) {
   const WallQueryStats s = update_contacts(walls_, model_, positions, contacts_);
   query_totals_.queries += s.queries;
   query_totals_.skipped += s.skipped;
+  query_totals_.reused += s.reused;
 }
 
 template <int D>
@@ -117,6 +118,8 @@ void Simulation<D>::reorder() {
   permute(contacts_.clearance, order_, scratch_double_);
   permute(contacts_.anchor, order_, scratch_vec_);
   permute(contacts_.travel_at_anchor, order_, scratch_double_);
+  permute(contacts_.anchor_body, order_, scratch_vec_);
+  permute(contacts_.reach, order_, scratch_double_);
 }
 
 template <int D>
@@ -156,8 +159,7 @@ StepReport Simulation<D>::step(double dt_limit) {
     if (viscous) {
       {
         ScopedTimer t(times_.wall_terms);
-        wall_model_->build(model_, walls_, pos, list_, contacts_, virtual_);
-        wall_model_->set_velocities(model_, walls_, pos, vel, list_, contacts_, virtual_);
+        wall_model_->build(model_, walls_, pos, vel, list_, contacts_, virtual_);
       }
       ScopedTimer t(times_.explicit_terms);
       if (o.viscous_laplacian == Laplacian::refined) {
@@ -208,8 +210,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   {
     ScopedTimer t(times_.wall_terms);
-    wall_model_->build(model_, walls_, pos, list_, contacts_, virtual_);
-    wall_model_->set_velocities(model_, walls_, pos, vel, list_, contacts_, virtual_);
+    wall_model_->build(model_, walls_, pos, vel, list_, contacts_, virtual_);
   }
 
   // 6. Number density, free surface, divergence, PPE.

@@ -66,16 +66,40 @@ void WallSet<D>::set_time(double t) {
 }
 
 template <int D>
-int WallSet<D>::query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out) const {
+int WallSet<D>::query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out,
+                             const geometry::KnownWall* skip) const {
   const Wall& wall = walls_[w];
-  if (!wall.motion) return wall.index->query_within(p, radius, out);
-  const int found = wall.index->query_within(wall.state.to_body(p), radius, out);
+  if (!wall.motion) return wall.index->query_within(p, radius, out, skip);
+  geometry::KnownWall body_skip;
+  if (skip) {
+    body_skip = *skip;
+    body_skip.unit = wall.state.R.transpose() * skip->unit;
+    body_skip.face_normal = wall.state.R.transpose() * skip->face_normal;
+  }
+  const int found = wall.index->query_within(wall.state.to_body(p), radius, out, skip ? &body_skip : nullptr);
   for (int k = 0; k < found; ++k) {
     out[k].point = wall.state.to_world(out[k].point);
     out[k].face_normal = wall.state.R * out[k].face_normal;
     if constexpr (D == 2) out[k].point.z() = 0.0, out[k].face_normal.z() = 0.0;
   }
   return found;
+}
+
+template <int D>
+geometry::WallCandidate WallSet<D>::closest_on(std::size_t w, int primitive, const Eigen::Vector3d& p) const {
+  const Wall& wall = walls_[w];
+  if (!wall.motion) return wall.index->closest_on(primitive, p);
+  geometry::WallCandidate c = wall.index->closest_on(primitive, wall.state.to_body(p));
+  c.point = wall.state.to_world(c.point);
+  c.face_normal = wall.state.R * c.face_normal;
+  if constexpr (D == 2) c.point.z() = 0.0, c.face_normal.z() = 0.0;
+  return c;
+}
+
+template <int D>
+Eigen::Vector3d WallSet<D>::to_body(std::size_t w, const Eigen::Vector3d& p) const {
+  const Wall& wall = walls_[w];
+  return wall.motion ? wall.state.to_body(p) : p;
 }
 
 template <int D>
@@ -132,12 +156,48 @@ void WallContacts<D>::resize(std::size_t n) {
   clearance.resize(n, 0.0);
   anchor.resize(n, Vec<D>::Zero());
   travel_at_anchor.resize(n, 0.0);
+  anchor_body.resize(n, Vec<D>::Zero());
+  reach.resize(n, 0.0);
 }
 
 template <int D>
 void WallContacts<D>::invalidate() {
   std::fill(clearance.begin(), clearance.end(), 0.0);
 }
+
+namespace {
+
+// Contacts from candidates sorted nearest first: one per distinct wall plane within re. Returns the
+// number accepted; reach gets the distance of the nearest candidate that would have been a new
+// contact within re (it bounds how far the particle may move before the set can change).
+template <int D>
+int accept_contacts(const TaggedCandidate* all, int total, const Vec<D>& p, double re, double tol,
+                    std::array<WallContact<D>, kMaxContacts>& out, double& reach) {
+  int accepted = 0;
+  Vec<D> accepted_face[kMaxContacts];
+  for (int k = 0; k < total; ++k) {
+    const auto& c = all[k].c;
+    const Vec<D> to_wall = from3<D>(c.point) - p;
+    const Vec<D> face = from3<D>(c.face_normal);
+    const Vec<D> unit = c.distance > tol ? Vec<D>(to_wall / c.distance) : Vec<D>(-face);
+    bool is_new_wall = true;
+    for (int a = 0; a < accepted && is_new_wall; ++a) {
+      if (face.dot(accepted_face[a]) > kSameWallCos) is_new_wall = false;
+      else if (c.distance * unit.dot(out[a].normal) - out[a].distance > -tol) is_new_wall = false;
+    }
+    if (!is_new_wall) continue;
+    if (c.distance >= re || accepted == kMaxContacts) {
+      reach = std::min(reach, c.distance);
+      break;
+    }
+    out[accepted] = WallContact<D>{unit, c.distance, all[k].wall, c.primitive};
+    accepted_face[accepted] = face;
+    ++accepted;
+  }
+  return accepted;
+}
+
+}  // namespace
 
 template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
@@ -147,53 +207,79 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
   const double query_radius = model.list_radius;  // larger than re, so a bound lasts several steps
   const double tol = kPlaneToleranceRatio * model.l0;
   const double travel = walls.travel();
-  const std::size_t queried = parallel_reduce(n, std::size_t{0}, [&](std::size_t i) -> std::size_t {
-    if (only && !(*only)[i]) return 0;
+  const double reuse = model.options.wall_reuse_distance * model.l0;
+  const bool single_wall = walls.size() == 1;
+  // A particle whose contacts all lie on one wall, which has moved less than reuse relative to that
+  // wall since its query, and which no new wall plane can have reached, recomputes its contacts on
+  // their primitives. Returns false where a query is needed.
+  auto reuse_contacts = [&](std::size_t i, const Vec<D>& p) {
+    const int count = contacts.count[i];
+    auto& cs = contacts.contact[i];
+    const int w = cs[0].wall;
+    for (int c = 1; c < count; ++c)
+      if (cs[c].wall != w) return false;
+    const double moved = (from3<D>(walls.to_body(static_cast<std::size_t>(w), to3<D>(p))) - contacts.anchor_body[i]).norm();
+    if (moved >= reuse) return false;
+    // Other walls (and other planes of this one) are bounded as in the far-particle test.
+    const double moved_any = single_wall ? moved : std::max(moved, (p - contacts.anchor[i]).norm() + (travel - contacts.travel_at_anchor[i]));
+    if (contacts.reach[i] - moved_any <= re) return false;
+    int kept = 0;
+    for (int c = 0; c < count; ++c) {
+      const geometry::WallCandidate q = walls.closest_on(static_cast<std::size_t>(w), cs[c].primitive, to3<D>(p));
+      if (q.distance >= re) continue;  // moved out of reach of this plane
+      const Vec<D> unit = q.distance > tol ? Vec<D>((from3<D>(q.point) - p) / q.distance) : Vec<D>(-from3<D>(q.face_normal));
+      cs[kept++] = WallContact<D>{unit, q.distance, w, cs[c].primitive};
+    }
+    contacts.count[i] = static_cast<std::uint8_t>(kept);
+    return true;
+  };
+  using Counts = std::pair<std::size_t, std::size_t>;  // (queried, reused)
+  const Counts done = parallel_reduce(n, Counts{0, 0}, [&](std::size_t i) -> Counts {
+    if (only && !(*only)[i]) return {0, 0};
     const Vec<D>& p = positions[i];
     const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
     if (bound > re) {
       contacts.count[i] = 0;
-      return 0;
+      return {0, 0};
     }
-    // Gather the nearest candidates of every wall, nearest first.
-    TaggedCandidate all[kMaxContacts * kCandidatesPerWall];
+    if (reuse > 0.0 && contacts.count[i] > 0 && reuse_contacts(i, p)) return {0, 1};
+    // The nearest primitive of all walls first (a query that shrinks to it), then the candidates
+    // of every wall that accept_contacts would not reject as part of that nearest wall's plane:
+    // on a finely meshed curved wall its neighbouring facets are passed over without their
+    // closest points, and contacts come out as from every candidate within the radius.
+    TaggedCandidate all[1 + kMaxContacts * kCandidatesPerWall];
     geometry::WallCandidate buffer[kCandidatesPerWall];
     int total = 0;
-    double nearest = query_radius;
+    double reach = query_radius;
     for (std::size_t w = 0; w < walls.size(); ++w) {
-      const int found = walls.query_within(w, to3<D>(p), query_radius, buffer);
-      for (int k = 0; k < found && total < kMaxContacts * kCandidatesPerWall; ++k)
-        all[total++] = {buffer[k], static_cast<int>(w)};
+      if (walls.query_within(w, to3<D>(p), total > 0 ? all[0].c.distance : query_radius, std::span(buffer, 1)) == 0) continue;
+      if (total == 0 || buffer[0].distance < all[0].c.distance) all[0] = {buffer[0], static_cast<int>(w)};
+      total = 1;
     }
-    std::sort(all, all + total, [](const TaggedCandidate& a, const TaggedCandidate& b) { return a.c.distance < b.c.distance; });
-    if (total > 0) nearest = all[0].c.distance;
-    contacts.clearance[i] = nearest;
+    if (total > 0) {
+      const geometry::WallCandidate& c0 = all[0].c;
+      const geometry::KnownWall known{c0.distance > tol ? Eigen::Vector3d((c0.point - to3<D>(p)) / c0.distance) : Eigen::Vector3d(-c0.face_normal),
+                                      c0.distance, c0.face_normal, kSameWallCos, tol};
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        const int found = walls.query_within(w, to3<D>(p), query_radius, buffer, &known);
+        // A full buffer says nothing of the candidates beyond its farthest.
+        if (found == kCandidatesPerWall) reach = std::min(reach, buffer[found - 1].distance);
+        for (int k = 0; k < found && total < 1 + kMaxContacts * kCandidatesPerWall; ++k)
+          all[total++] = {buffer[k], static_cast<int>(w)};
+      }
+    }
+    if (total > 1) std::sort(all + 1, all + total, [](const TaggedCandidate& a, const TaggedCandidate& b) { return a.c.distance < b.c.distance; });
+    contacts.clearance[i] = total > 0 ? all[0].c.distance : query_radius;
     contacts.anchor[i] = p;
     contacts.travel_at_anchor[i] = travel;
-    // One contact per distinct wall plane.
-    int accepted = 0;
-    Vec<D> accepted_face[kMaxContacts];
-    for (int k = 0; k < total && accepted < kMaxContacts; ++k) {
-      const auto& c = all[k].c;
-      if (c.distance >= re) break;
-      const Vec<D> to_wall = from3<D>(c.point) - p;
-      const Vec<D> face = from3<D>(c.face_normal);
-      const Vec<D> unit = c.distance > tol ? Vec<D>(to_wall / c.distance) : Vec<D>(-face);
-      bool is_new_wall = true;
-      for (int a = 0; a < accepted && is_new_wall; ++a) {
-        const WallContact<D>& ca = contacts.contact[i][a];
-        if (face.dot(accepted_face[a]) > kSameWallCos) is_new_wall = false;
-        else if (c.distance * unit.dot(ca.normal) - ca.distance > -tol) is_new_wall = false;
-      }
-      if (!is_new_wall) continue;
-      contacts.contact[i][accepted] = WallContact<D>{unit, c.distance, all[k].wall};
-      accepted_face[accepted] = face;
-      ++accepted;
-    }
+    const int accepted = accept_contacts<D>(all, total, p, re, tol, contacts.contact[i], reach);
     contacts.count[i] = static_cast<std::uint8_t>(accepted);
-    return 1;
-  }, [](std::size_t a, std::size_t b) { return a + b; });
-  return WallQueryStats{queried, n - queried};
+    contacts.reach[i] = reach;
+    if (accepted > 0)
+      contacts.anchor_body[i] = from3<D>(walls.to_body(static_cast<std::size_t>(contacts.contact[i][0].wall), to3<D>(p)));
+    return {1, 0};
+  }, [](Counts a, Counts b) { return Counts{a.first + b.first, a.second + b.second}; });
+  return WallQueryStats{done.first, n - done.first - done.second, done.second};
 }
 
 namespace {
@@ -352,6 +438,24 @@ Mat<D> stamp_frame(const Vec<D>& n) {
 
 namespace {
 
+// Per-thread sums at one particle's mirror points (G-StoP), kept between calls so that a step
+// allocates nothing once the largest stamp has been seen.
+template <int D>
+struct MirrorSums {
+  std::vector<double> x[D], u[D], support;
+  void resize(std::size_t m) {
+    if (support.size() >= m) return;
+    support.resize(m);
+    for (int a = 0; a < D; ++a) x[a].resize(m), u[a].resize(m);
+  }
+};
+
+template <int D>
+MirrorSums<D>& mirror_sums() {
+  thread_local MirrorSums<D> sums;
+  return sums;
+}
+
 // G-StoP (Shin & Park 2023, section 3.3): a lattice of virtual wall particles stamped behind the
 // nearest polygon of each contact. "paper": the 3x3 (3 in 2D) lattice of eq. 32 in the plane that
 // mirrors i through the wall, r_k - r_i = 2 n_i + l0 (a t1 + b t2). "layered": the fluid lattice
@@ -370,12 +474,13 @@ class GStoP final : public WallModel<D> {
   }
 
   void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-             const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
+             const std::vector<Vec<D>>& velocities, const NeighbourList& list, const WallContacts<D>& contacts,
+             VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
     const bool paper = model.options.stamp == "paper";
     const int layers = paper ? 1 : layer_count(model);
     const int half = paper ? 1 : lateral_reach(model);
-    const double l0 = model.l0, re = model.re, rho = model.fluid.density;
+    const double l0 = model.l0, re = model.re, re2 = re * re, rho = model.fluid.density;
     // A point at |off| = re to round-off may pass the build's w > 0 test: count it too.
     constexpr double kSlotSlack = 1e-9;
     // Slots per particle: the stamp points within re of it (the only ones that can be kept). In 3D
@@ -397,13 +502,18 @@ class GStoP final : public WallModel<D> {
     });
     const double support_needed = kMirrorSupportFraction * (1.0 + model.n0);
     parallel_for(n, [&](std::size_t i) {
-      int k = out.offsets[i];
+      // 1. The stamp points within re and not behind a nearer contact's plane, with their mirrors.
+      const int first = out.offsets[i];
+      int k = first;
       const auto& cs = contacts.contact[i];
+      Vec<D> u_wall[kMaxContacts];
       for (int c = 0; c < contacts.count[i]; ++c) {
         const Vec<D>& nh = cs[c].normal;
         const double d = cs[c].distance;
         const Mat<D> frame = stamp_frame<D>(nh);
-        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, positions[i] + d * nh);
+        const Vec<D> wall_point = positions[i] + d * nh;
+        const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, wall_point);
+        u_wall[c] = walls.velocity(cs[c].wall, wall_point);
         const int bmax = (D == 3) ? half : 0;
         for (int m = 0; m < layers; ++m)
           for (int a = -half; a <= half; ++a)
@@ -425,45 +535,77 @@ class GStoP final : public WallModel<D> {
                 const double behind = mirror.dot(cs[e].normal) - cs[e].distance;
                 if (behind > 0.0) mirror -= 2.0 * behind * cs[e].normal;
               }
-              double support = kernel_weight(mirror.norm(), re);
-              for (int s = list.begin(i); s < list.end(i); ++s)
-                support += kernel_weight((positions[list.index[s]] - positions[i] - mirror).norm(), re);
-              if (support < support_needed) continue;
               out.offset[k] = off;
               out.mirror[k] = mirror;
               out.weight[k] = w;
               out.source[k] = -1;
               out.pressure_offset[k] = rho * g_apparent.dot(off);
-              out.velocity[k].setZero();
               out.contact[k] = static_cast<std::int8_t>(c);
               ++k;
             }
       }
-      out.count[i] = k - out.offsets[i];
-    });
-  }
-
-  void set_velocities(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-                      const std::vector<Vec<D>>& velocities, const NeighbourList& list,
-                      const WallContacts<D>& contacts, VirtualPoints<D>& pts) const override {
-    const double re = model.re;
-    parallel_for(positions.size(), [&](std::size_t i) {
-      for (int k = pts.begin(i); k < pts.end(i); ++k) {
-        // Shepard average of the fluid velocity at the mirror point (eq. 36, normalised as eq. 25).
-        const Vec<D> x = positions[i] + pts.mirror[k];
-        double wsum = kernel_weight((positions[i] - x).norm(), re);
-        Vec<D> usum = wsum * velocities[i];
-        for (int s = list.begin(i); s < list.end(i); ++s) {
-          const int j = list.index[s];
-          const double w = kernel_weight((positions[j] - x).norm(), re);
-          wsum += w;
-          usum += w * velocities[j];
-        }
-        const Vec<D> u_fluid = wsum > 0.0 ? Vec<D>(usum / wsum) : velocities[i];
-        const WallContact<D>& ct = contacts.contact[i][pts.contact[k]];
-        const Vec<D> u_wall = walls.velocity(ct.wall, positions[i] + ct.distance * ct.normal);
-        pts.velocity[k] = 2.0 * u_wall - u_fluid;  // no-slip reflection: the mean of u_k and u(r_k') is u_wall
+      const int m = k - first;
+      if (m == 0) {
+        out.count[i] = 0;
+        return;
       }
+      // 2. The kernel sum at every mirror point, in one pass over i's neighbours: its total is the
+      // support test, and with the velocities it is the Shepard average of the fluid velocity
+      // there (eq. 36, normalised as eq. 25). Squared distances, no square root; the inner loop
+      // runs over the points, contiguous, so it vectorises.
+      MirrorSums<D>& sums = mirror_sums<D>();
+      sums.resize(static_cast<std::size_t>(m));
+      for (int p = 0; p < m; ++p) {
+        const Vec<D>& mirror = out.mirror[first + p];
+        const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
+        sums.support[p] = w;
+        for (int a = 0; a < D; ++a) {
+          sums.x[a][p] = positions[i][a] + mirror[a];
+          sums.u[a][p] = w * velocities[i][a];
+        }
+      }
+      double* const support = sums.support.data();
+      double* const x0 = sums.x[0].data();
+      double* const x1 = sums.x[1].data();
+      double* const x2 = sums.x[D - 1].data();  // unused in 2D
+      double* const u0 = sums.u[0].data();
+      double* const u1 = sums.u[1].data();
+      double* const u2 = sums.u[D - 1].data();
+      for (int s = list.begin(i); s < list.end(i); ++s) {
+        const int j = list.index[s];
+        const double p0 = positions[j][0], p1 = positions[j][1], p2 = positions[j][D - 1];
+        const double v0 = velocities[j][0], v1 = velocities[j][1], v2 = velocities[j][D - 1];
+#pragma omp simd
+        for (int p = 0; p < m; ++p) {
+          double r2 = (p0 - x0[p]) * (p0 - x0[p]) + (p1 - x1[p]) * (p1 - x1[p]);
+          if constexpr (D == 3) r2 += (p2 - x2[p]) * (p2 - x2[p]);
+          const double t = std::max(1.0 - r2 / re2, 0.0);  // kernel_weight_squared, branch-free
+          const double w = t * t * t;
+          support[p] += w;
+          u0[p] += w * v0;
+          u1[p] += w * v1;
+          if constexpr (D == 3) u2[p] += w * v2;
+        }
+      }
+      // 3. Keep the points whose mirror lies in fluid, in order, with the no-slip velocity: the
+      // mean of u_k and u(r_k') is u_wall.
+      k = first;
+      for (int p = 0; p < m; ++p) {
+        if (sums.support[p] < support_needed) continue;
+        const int from = first + p;
+        if (k != from) {
+          out.offset[k] = out.offset[from];
+          out.mirror[k] = out.mirror[from];
+          out.weight[k] = out.weight[from];
+          out.pressure_offset[k] = out.pressure_offset[from];
+          out.contact[k] = out.contact[from];
+        }
+        Vec<D> u_fluid;
+        for (int a = 0; a < D; ++a) u_fluid[a] = sums.u[a][p] / sums.support[p];
+        out.velocity[k] = 2.0 * u_wall[out.contact[k]] - u_fluid;
+        ++k;
+      }
+      out.count[i] = k - first;
     });
   }
 
@@ -486,7 +628,8 @@ class Erp final : public WallModel<D> {
   int points_per_contact(const Model<D>&) const override { return -1; }  // depends on the neighbours
 
   void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-             const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const override {
+             const std::vector<Vec<D>>& velocities, const NeighbourList& list, const WallContacts<D>& contacts,
+             VirtualPoints<D>& out) const override {
     const std::size_t n = positions.size();
     out.layout(n, [&](std::size_t i) { return contacts.count[i] * (list.end(i) - list.begin(i) + 1); });
     const double re = model.re, rho = model.fluid.density;
@@ -498,6 +641,7 @@ class Erp final : public WallModel<D> {
         const Vec<D> q = positions[i] + cs[c].distance * nh;  // the wall point nearest i
         const Mat<D> R = reflection_matrix<D>(nh);
         const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, q);
+        const Vec<D> u_wall = walls.velocity(cs[c].wall, q);
         auto mirror_of = [&](int j) {
           const Vec<D> rel = positions[j] - q;
           if (rel.dot(nh) >= 0.0) return;  // on or behind the wall: nothing to mirror
@@ -512,7 +656,7 @@ class Erp final : public WallModel<D> {
           out.weight[k] = w;
           out.source[k] = j;
           out.pressure_offset[k] = rho * g_apparent.dot(image - positions[j]);
-          out.velocity[k].setZero();
+          out.velocity[k] = 2.0 * u_wall - velocities[j];
           out.contact[k] = static_cast<std::int8_t>(c);
           ++k;
         };
@@ -520,18 +664,6 @@ class Erp final : public WallModel<D> {
         for (int s = list.begin(i); s < list.end(i); ++s) mirror_of(list.index[s]);
       }
       out.count[i] = k - out.offsets[i];
-    });
-  }
-
-  void set_velocities(const Model<D>&, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-                      const std::vector<Vec<D>>& velocities, const NeighbourList&, const WallContacts<D>& contacts,
-                      VirtualPoints<D>& pts) const override {
-    parallel_for(contacts.count.size(), [&](std::size_t i) {
-      for (int k = pts.begin(i); k < pts.end(i); ++k) {
-        const WallContact<D>& ct = contacts.contact[i][pts.contact[k]];
-        const Vec<D> u_wall = walls.velocity(ct.wall, positions[i] + ct.distance * ct.normal);
-        pts.velocity[k] = 2.0 * u_wall - velocities[pts.source[k]];
-      }
     });
   }
 };

@@ -30,6 +30,7 @@ struct WallContact {
   Vec<D> normal;    // unit vector from the particle to its closest point on the wall
   double distance;  // m, distance to that point
   int wall;         // index into the WallSet
+  int primitive;    // the wall's triangle or segment that holds the point
 };
 
 template <int D>
@@ -54,7 +55,11 @@ class WallSet {
   double travel() const { return travel_; }
 
   // Queries in world coordinates, answered in the body frame (the BVH is never rebuilt).
-  int query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out) const;
+  int query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out,
+                   const geometry::KnownWall* skip = nullptr) const;
+  geometry::WallCandidate closest_on(std::size_t w, int primitive, const Eigen::Vector3d& p) const;
+  // A world point in wall w's body frame at the current pose (the point itself for a wall at rest).
+  Eigen::Vector3d to_body(std::size_t w, const Eigen::Vector3d& p) const;
   // The crossing of a particle's move from `from` (at the previous pose) to `to` (at the current pose).
   bool first_crossing(std::size_t w, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double& t, Eigen::Vector3d& normal) const;
   // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
@@ -85,6 +90,11 @@ struct WallContacts {
   std::vector<double> clearance;    // m, distance to the nearest wall seen at anchor (a lower bound there)
   std::vector<Vec<D>> anchor;       // m, where the last query was made
   std::vector<double> travel_at_anchor;  // m, the walls' travel bound when the last query was made
+  // For reuse (model.wall_reuse_distance): the anchor in the body frame of contact 0's wall, and
+  // the distance at the anchor of the nearest candidate that would have made a new contact had it
+  // been within re (m; the query radius when there was none).
+  std::vector<Vec<D>> anchor_body;
+  std::vector<double> reach;
   std::vector<std::uint8_t> stale;  // scratch: 1 where a particle was moved after its query
   void resize(std::size_t n);
   void invalidate();  // forces a query for every particle
@@ -93,10 +103,17 @@ struct WallContacts {
 struct WallQueryStats {
   std::size_t queries = 0;  // particles whose lower bound required a query
   std::size_t skipped = 0;  // particles proven out of reach without a query
+  std::size_t reused = 0;   // particles near a wall that kept their primitives (no query)
 };
 
 // Contacts at positions: every wall closer than re, one contact per distinct wall plane. A particle
 // whose clearance lower bound (clearance - |r - anchor|) exceeds re is skipped without a query.
+// Reuse (model.wall_reuse_distance > 0): a particle whose contacts all lie on one wall and which
+// has moved less than that distance relative to the wall since its last query keeps its contacts'
+// primitives, and each contact is recomputed exactly on its primitive; a query is made when a new
+// wall could have come within re. The cost: a neighbouring facet of a curved mesh that became
+// nearer than the kept one is not seen until the next query (measured in docs/validation.md,
+// "Wall-query reuse").
 // only: when given, particles with only[i] == 0 keep their contacts (they have not moved).
 template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
@@ -169,13 +186,12 @@ class WallModel {
   virtual const char* name() const = 0;
   // Upper bound of the virtual points that one contact produces.
   virtual int points_per_contact(const Model<D>& model) const = 0;
-  // Places the virtual points of every particle at positions and sets their pressure offsets.
+  // Places the virtual points of every particle at positions, with their pressure offsets and
+  // their no-slip velocities from the fluid velocities (eq. 34-36). One pass: G-StoP's mirror
+  // support test and its Shepard velocity are the same kernel sum.
   virtual void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-                     const NeighbourList& list, const WallContacts<D>& contacts, VirtualPoints<D>& out) const = 0;
-  // Sets the virtual velocities from the fluid velocities (no-slip, eq. 34-36).
-  virtual void set_velocities(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
-                              const std::vector<Vec<D>>& velocities, const NeighbourList& list,
-                              const WallContacts<D>& contacts, VirtualPoints<D>& points) const = 0;
+                     const std::vector<Vec<D>>& velocities, const NeighbourList& list, const WallContacts<D>& contacts,
+                     VirtualPoints<D>& out) const = 0;
 };
 
 // The registry of wall models by name ("gstop", "erp"). Throws InputError listing the known names.

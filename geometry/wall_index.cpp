@@ -77,6 +77,15 @@ Vec3 oriented(const Vec3& normal, const Vec3& point, const Vec3& query) {
   return (query - point).dot(normal) >= 0.0 ? normal : -normal;
 }
 
+// KnownWall's test for a primitive with vertices v[0..count) and unit face normal n. The
+// orientation needs no closest point: every point of the primitive's plane gives the same sign.
+bool is_known_wall(const KnownWall& k, const Vec3& query, const Vec3& n, const Vec3* v, int count) {
+  if (oriented(n, v[0], query).dot(k.face_normal) > k.cos_same) return true;
+  for (int a = 0; a < count; ++a)
+    if ((v[a] - query).dot(k.unit) - k.distance <= -k.tolerance) return false;
+  return true;
+}
+
 RTCDevice shared_device() {
   static RTCDevice device = [] {
     RTCDevice d = rtcNewDevice(nullptr);
@@ -109,7 +118,10 @@ class TriangleIndex final : public WallIndex {
     rtcCommitGeometry(geom);
     rtcAttachGeometry(scene_, geom);
     rtcReleaseGeometry(geom);
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    // Medium, not high: the high-quality builder splits triangles across leaves (spatial splits),
+    // and a point query then meets the same triangle more than once, filling the nearest-first
+    // buffer with copies (found on a 9k-triangle sphere; tests/geometry/closest_point_test.cpp).
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
     rtcCommitScene(scene_);
     bounds_ = mesh_.bounds();
     double edges = 0.0;
@@ -124,13 +136,14 @@ class TriangleIndex final : public WallIndex {
   TriangleIndex(const TriangleIndex&) = delete;
   TriangleIndex& operator=(const TriangleIndex&) = delete;
 
-  int query_within(const Vec3& p, double radius, std::span<WallCandidate> out) const override {
+  int query_within(const Vec3& p, double radius, std::span<WallCandidate> out, const KnownWall* skip) const override {
     struct Context {
       const TriangleIndex* self;
       Vec3 p;
       double radius;
       CandidateSink sink;
-    } ctx{this, p, radius, CandidateSink{out}};
+      const KnownWall* skip;
+    } ctx{this, p, radius, CandidateSink{out}, skip};
     RTCPointQuery query = point_query(p, radius);
     RTCPointQueryContext qctx;
     rtcInitPointQueryContext(&qctx);
@@ -141,13 +154,31 @@ class TriangleIndex final : public WallIndex {
       // The distance to the triangle's plane bounds the distance to the triangle from below.
       const double plane = std::abs(c->self->normals_[args->primID].dot(c->p - v[tri[0]]));
       if (plane > c->radius || plane > c->sink.worst()) return false;
+      if (c->skip) {
+        const Vec3 corners[3] = {v[tri[0]], v[tri[1]], v[tri[2]]};
+        if (is_known_wall(*c->skip, c->p, c->self->normals_[args->primID], corners, 3)) return false;
+      }
       const Vec3 q = closest_point_on_triangle(c->p, v[tri[0]], v[tri[1]], v[tri[2]]);
       const double d = (q - c->p).norm();
-      if (d <= c->radius)
-        c->sink.offer({q, oriented(c->self->normals_[args->primID], q, c->p), d, static_cast<int>(args->primID)});
-      return false;  // never shrink the radius: every primitive within it is wanted
+      if (d > c->radius) return false;
+      c->sink.offer({q, oriented(c->self->normals_[args->primID], q, c->p), d, static_cast<int>(args->primID)});
+      // Once the buffer is full only primitives nearer than its farthest are wanted: shrinking
+      // the query to that distance lets Embree skip the rest of the BVH (near a finely meshed
+      // wall, most of the hundreds of triangles within the radius).
+      const double worst = c->sink.worst();
+      if (worst >= c->radius) return false;
+      c->radius = worst;
+      args->query->radius = point_query(c->p, worst).radius;
+      return true;
     }, &ctx);
     return ctx.sink.finish();
+  }
+
+  WallCandidate closest_on(int primitive, const Vec3& p) const override {
+    const auto& tri = mesh_.triangles[static_cast<std::size_t>(primitive)];
+    const auto& v = mesh_.vertices;
+    const Vec3 q = closest_point_on_triangle(p, v[tri[0]], v[tri[1]], v[tri[2]]);
+    return {q, oriented(normals_[static_cast<std::size_t>(primitive)], q, p), (q - p).norm(), primitive};
   }
 
   bool first_crossing(const Vec3& p, const Vec3& q, double& t_out, Vec3& normal_out) const override {
@@ -288,11 +319,16 @@ class SegmentIndex final : public WallIndex {
     bounds_ = lines_.bounds();
   }
 
-  int query_within(const Vec3& p3, double radius, std::span<WallCandidate> out) const override {
+  int query_within(const Vec3& p3, double radius, std::span<WallCandidate> out, const KnownWall* skip) const override {
     const Vec2 p = p3.head<2>();
     CandidateSink sink{out};
     for (std::size_t k = 0; k < lines_.segments.size(); ++k) {
       const auto& s = lines_.segments[k];
+      if (skip) {
+        const Vec2 &a = lines_.vertices[s[0]], &b = lines_.vertices[s[1]];
+        const Vec3 ends[2] = {Vec3(a.x(), a.y(), 0.0), Vec3(b.x(), b.y(), 0.0)};
+        if (is_known_wall(*skip, Vec3(p.x(), p.y(), 0.0), Vec3(normals_[k].x(), normals_[k].y(), 0.0), ends, 2)) continue;
+      }
       const Vec2 q = closest_point_on_segment(p, lines_.vertices[s[0]], lines_.vertices[s[1]]);
       const double d = (q - p).norm();
       if (d > radius) continue;
@@ -300,6 +336,15 @@ class SegmentIndex final : public WallIndex {
       sink.offer({q3, oriented(Vec3(normals_[k].x(), normals_[k].y(), 0.0), q3, Vec3(p.x(), p.y(), 0.0)), d, static_cast<int>(k)});
     }
     return sink.finish();
+  }
+
+  WallCandidate closest_on(int primitive, const Vec3& p3) const override {
+    const Vec2 p = p3.head<2>();
+    const auto& s = lines_.segments[static_cast<std::size_t>(primitive)];
+    const Vec2 q = closest_point_on_segment(p, lines_.vertices[s[0]], lines_.vertices[s[1]]);
+    const Vec3 q3(q.x(), q.y(), 0.0);
+    const Vec2& n = normals_[static_cast<std::size_t>(primitive)];
+    return {q3, oriented(Vec3(n.x(), n.y(), 0.0), q3, Vec3(p.x(), p.y(), 0.0)), (q - p).norm(), primitive};
   }
 
   bool first_crossing(const Vec3& p3, const Vec3& q3, double& t_out, Vec3& normal_out) const override {

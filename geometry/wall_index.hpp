@@ -17,12 +17,30 @@ struct WallCandidate {
   int primitive;     // triangle or segment index
 };
 
+// Primitives a query may pass over without computing their closest point: those a caller would
+// reject as part of a wall plane it already holds, the contact at distance `distance` along the
+// unit vector `unit` from the query point, whose primitive has the oriented face normal
+// `face_normal`. A primitive is passed over when its face normal, oriented towards the query point,
+// lies within the angle whose cosine is cos_same of face_normal, or when all its vertices lie on or
+// behind the plane through the contact point normal to unit (then so does its closest point).
+struct KnownWall {
+  Vec3 unit;
+  double distance;    // m
+  Vec3 face_normal;
+  double cos_same;
+  double tolerance;   // m, "on the plane"
+};
+
 class WallIndex {
  public:
   virtual ~WallIndex() = default;
   // Every primitive whose closest point lies within radius of p, nearest first. Writes at most
-  // out.size() candidates (the nearest ones) and returns how many it wrote.
-  virtual int query_within(const Vec3& p, double radius, std::span<WallCandidate> out) const = 0;
+  // out.size() candidates (the nearest ones) and returns how many it wrote. With skip, the
+  // primitives it describes are left out.
+  virtual int query_within(const Vec3& p, double radius, std::span<WallCandidate> out, const KnownWall* skip = nullptr) const = 0;
+  // The closest point to p on one primitive, as query_within reports it (no radius): for a caller
+  // that knows a particle's nearest primitive from an earlier query and asks again after a small move.
+  virtual WallCandidate closest_on(int primitive, const Vec3& p) const = 0;
   // First crossing of the segment p -> q with the wall: the parameter t in [0, 1] and the face
   // normal oriented towards p. Returns false when the segment does not cross.
   virtual bool first_crossing(const Vec3& p, const Vec3& q, double& t, Vec3& face_normal) const = 0;

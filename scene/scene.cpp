@@ -385,6 +385,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.re_ratio = m.number("re_ratio", o.re_ratio);
     o.neighbour_skin = m.number("neighbour_skin", o.neighbour_skin);
     o.reorder_interval = m.integer("reorder_interval", o.reorder_interval);
+    o.wall_reuse_distance = m.number("wall_reuse_distance", o.wall_reuse_distance);
     o.courant = m.number("courant", o.courant);
     {
       const std::string rp = m.choice("reference_packing", "auto", {"auto", "close_packed", "lattice"});

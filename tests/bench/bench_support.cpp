@@ -72,8 +72,7 @@ std::unique_ptr<WaterBlock<D>> make_block(std::size_t particles, Stage stage) {
   b->contacts.invalidate();
   engine::update_contacts(b->walls, m, b->position, b->contacts);
   const auto wall_model = engine::make_wall_model<D>(m.options.wall_model);
-  wall_model->build(m, b->walls, b->position, b->list, b->contacts, b->virtual_points);
-  wall_model->set_velocities(m, b->walls, b->position, b->velocity, b->list, b->contacts, b->virtual_points);
+  wall_model->build(m, b->walls, b->position, b->velocity, b->list, b->contacts, b->virtual_points);
   engine::number_density(m, b->position, b->list, &b->virtual_points, b->number_density, b->neighbour_count);
   b->surface_particles = engine::free_surface(m, b->position, b->list, &b->virtual_points, b->number_density,
                                               b->neighbour_count, b->is_surface);

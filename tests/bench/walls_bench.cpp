@@ -39,6 +39,9 @@ const Glass& wine_glass() {
     g->walls.add(spec.name, geometry::make_triangle_index(std::move(mesh)), spec.is_closed);
     const double l0 = sc.model.l0, fill = sc.region.fill_height;
     g->model = engine::compile_model<3>(sc.model, sc.fluid, sc.gravity, fill - box.min.z());
+    // The pass measured here is the closest-point query itself: no particle reuses its last answer
+    // (a run's reuse is in its summary.json, wall_queries_reused).
+    g->model.options.wall_reuse_distance = 0.0;
     const geometry::WallIndex& index = g->walls.index(0);
     Eigen::Vector3i cells;
     for (int a = 0; a < 3; ++a) cells[a] = static_cast<int>(std::floor((box.max[a] - box.min[a]) / l0));

@@ -1,10 +1,13 @@
 #include "engine/operators.hpp"
 #include "engine/walls.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/primitives.hpp"
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace slosh::engine;
@@ -73,7 +76,7 @@ FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
   c.contacts.invalidate();
   update_contacts(c.walls, c.model, c.pts, c.contacts);
   c.list = slosh::test::neighbours_of<D>(c.pts, c.model.list_radius);
-  make_wall_model<D>("gstop")->build(c.model, c.walls, c.pts, c.list, c.contacts, c.points);
+  make_wall_model<D>("gstop")->build(c.model, c.walls, c.pts, std::vector<Vec<D>>(c.pts.size(), Vec<D>::Zero()), c.list, c.contacts, c.points);
   return c;
 }
 
@@ -136,7 +139,7 @@ TEST_CASE("a particle in a box corner gets one contact per wall and no double-st
   REQUIRE(contacts.count[0] == 2);
   VirtualPoints<2> vp;
   const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
-  make_wall_model<2>("gstop")->build(model, walls, pts, list, contacts, vp);
+  make_wall_model<2>("gstop")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
   // The paper's stamps at a corner particle: the floor places (-1,-1), (0,-1), (1,-1) (in l0), the
   // side wall (-1,0), (-1,1); its (-1,-1) lies behind the floor and is not placed twice.
   REQUIRE(vp.count[0] == 5);
@@ -177,7 +180,7 @@ TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to 
     update_contacts(walls, model, pts, contacts);
     const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
     VirtualPoints<2> vp;
-    make_wall_model<2>(name)->build(model, walls, pts, list, contacts, vp);
+    make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
     std::vector<Mat<2>> C;
     correction_matrices<2>(model, pts, list, &vp, C);
     std::vector<double> P(pts.size());
@@ -195,6 +198,36 @@ TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to 
   }
 }
 
+// No-slip (eq. 30 for ERP, eq. 34-36 for G-StoP): the mean of a virtual point's velocity and the
+// fluid velocity at its mirror image is the wall's velocity. With a uniform fluid velocity U past a
+// wall at rest, every model's Shepard or mirror sample is exactly U, so every u_k is -U.
+TEST_CASE("every wall model gives virtual points the no-slip velocity of a uniform flow", "[walls]") {
+  for (const std::string& name : wall_model_names()) {
+    ModelOptions o;
+    o.l0 = 0.01;
+    o.wall_model = name;
+    const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+    WallSet<2> walls;
+    walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
+    const auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);
+    WallContacts<2> contacts;
+    contacts.resize(pts.size());
+    contacts.invalidate();
+    update_contacts(walls, model, pts, contacts);
+    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    const Vec<2> U(0.3, -0.2);  // m/s
+    VirtualPoints<2> vp;
+    make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), U), list, contacts, vp);
+    std::size_t checked = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      for (int k = vp.begin(i); k < vp.end(i); ++k, ++checked) {
+        INFO(name << ": particle at " << pts[i].transpose() << ", point " << k);
+        REQUIRE((vp.velocity[k] + U).norm() < 1e-12);
+      }
+    CHECK(checked > 0);
+  }
+}
+
 TEST_CASE("ERP mirrors fluid particles through the wall, with the hydrostatic pressure difference", "[walls]") {
   ModelOptions o;
   o.l0 = 0.01;
@@ -209,7 +242,7 @@ TEST_CASE("ERP mirrors fluid particles through the wall, with the hydrostatic pr
   update_contacts(walls, model, pts, contacts);
   const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
   VirtualPoints<2> vp;
-  make_wall_model<2>("erp")->build(model, walls, pts, list, contacts, vp);
+  make_wall_model<2>("erp")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
   const std::size_t i = 5;  // on the bottom row, (5.5 l0 + 0.4, 0.5 l0)
   REQUIRE(contacts.count[i] == 1);
   REQUIRE(vp.count[i] > 0);
@@ -221,4 +254,142 @@ TEST_CASE("ERP mirrors fluid particles through the wall, with the hydrostatic pr
     CHECK(image.y() == Approx(-pts[j].y()));                                    // mirrored through y = 0
     CHECK(vp.pressure_offset[k] == Approx(1000.0 * 9.81 * 2.0 * pts[j].y()));  // rho g times the drop
   }
+}
+
+namespace {
+
+// A thin-walled sphere: the inner shell (radius r) and the outer shell (radius r + gap) in one mesh,
+// both finely faceted, so a particle inside sees one curved wall and a particle in the gap two.
+geo::TriangleMesh thin_shell(double r, double gap) {
+  geo::TriangleMesh m = slosh::test::uv_sphere(r, 96, 48);
+  const geo::TriangleMesh outer = slosh::test::uv_sphere(r + gap, 96, 48);
+  const int base = static_cast<int>(m.vertices.size());
+  m.vertices.insert(m.vertices.end(), outer.vertices.begin(), outer.vertices.end());
+  for (const auto& t : outer.triangles) m.triangles.push_back({base + t[0], base + t[2], base + t[1]});
+  return m;
+}
+
+// The contact rule from every triangle within reach, by brute force: candidates nearest first, one
+// contact per distinct plane, a plane being distinct when its face normal is more than 25 degrees
+// from every accepted one's (walls.cpp, kSameWallCos) and its closest point lies in front of every
+// accepted contact's plane.
+std::vector<WallContact<3>> contacts_by_brute_force(const geo::TriangleMesh& mesh, const Vec<3>& p, double re) {
+  struct Candidate { double d; Vec<3> q, face; };
+  std::vector<Candidate> all;
+  for (const auto& t : mesh.triangles) {
+    const auto &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    const Vec<3> q = geo::closest_point_on_triangle(p, a, b, c);
+    Vec<3> n = (b - a).cross(c - a).normalized();
+    if ((p - q).dot(n) < 0.0) n = -n;
+    all.push_back({(q - p).norm(), q, n});
+  }
+  std::sort(all.begin(), all.end(), [](const Candidate& x, const Candidate& y) { return x.d < y.d; });
+  const double same_wall_cos = std::cos(25.0 * M_PI / 180.0), tol = 1e-12;
+  std::vector<WallContact<3>> out;
+  std::vector<Vec<3>> faces;
+  for (const Candidate& c : all) {
+    if (c.d >= re || out.size() == static_cast<std::size_t>(kMaxContacts)) break;
+    const Vec<3> unit = (c.q - p) / c.d;
+    bool is_new = true;
+    for (std::size_t k = 0; k < out.size() && is_new; ++k)
+      is_new = c.face.dot(faces[k]) <= same_wall_cos && (c.q - p).dot(out[k].normal) - out[k].distance <= -tol;
+    if (!is_new) continue;
+    out.push_back(WallContact<3>{unit, c.d, 0, -1});
+    faces.push_back(c.face);
+  }
+  return out;
+}
+
+}  // namespace
+
+// The query passes over the nearest wall's neighbouring facets without computing their closest
+// points (geometry/wall_index.hpp, KnownWall); the contacts must be those the rule picks from
+// every triangle within reach.
+TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to every triangle", "[walls]") {
+  ModelOptions o;
+  o.l0 = 0.002;
+  o.wall_reuse_distance = 0.0;  // every particle queried
+  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const double r = 0.05, gap = 0.003;  // m: the gap is narrower than re = 4.2 mm
+  const geo::TriangleMesh mesh = thin_shell(r, gap);
+  WallSet<3> walls;
+  walls.add("shell", geo::make_triangle_index(mesh), false);
+  std::mt19937 rng(12);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> radius(r - 1.2 * model.re, r + gap - 1e-4);
+  std::vector<Vec<3>> pts;
+  for (int k = 0; k < 600; ++k) {
+    Vec<3> d(g(rng), g(rng), g(rng));
+    pts.push_back(radius(rng) * d.normalized());
+  }
+  WallContacts<3> contacts;
+  contacts.resize(pts.size());
+  contacts.invalidate();
+  update_contacts(walls, model, pts, contacts);
+  int two = 0, one = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const auto expected = contacts_by_brute_force(mesh, pts[i], model.re);
+    INFO("particle at " << pts[i].transpose() << ", |p| = " << pts[i].norm());
+    REQUIRE(contacts.count[i] == expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      CHECK(contacts.contact[i][k].distance == Approx(expected[k].distance).margin(1e-12));
+      CHECK((contacts.contact[i][k].normal - expected[k].normal).norm() < 1e-9);
+    }
+    two += expected.size() == 2;
+    one += expected.size() == 1;
+  }
+  CHECK(two > 50);  // particles in the gap see both shells
+  CHECK(one > 50);
+}
+
+// Reuse (model.wall_reuse_distance): a particle that has moved less than the reuse distance
+// relative to its wall keeps its contacts' primitives. On a wall faceted finer than l0 a
+// neighbouring facet may have become nearer; the distance to the kept facet then exceeds the true
+// one by at most twice the distance moved (the kept facet was nearest at the anchor, and each
+// distance changes by at most the move). The test walks particles near the thin shell in small
+// steps and compares every step with exact queries.
+TEST_CASE("reused wall contacts stay within twice the distance moved of exact queries", "[walls]") {
+  ModelOptions o;
+  o.l0 = 0.002;
+  o.wall_reuse_distance = 0.1;
+  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  ModelOptions exact_options = o;
+  exact_options.wall_reuse_distance = 0.0;
+  const Model<3> exact_model = compile_model<3>(exact_options, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const double r = 0.05, gap = 0.003;
+  WallSet<3> walls;
+  walls.add("shell", geo::make_triangle_index(thin_shell(r, gap)), false);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> radius(r - 1.2 * model.re, r - 0.2 * model.l0);
+  std::vector<Vec<3>> pts, drift;
+  for (int k = 0; k < 400; ++k) {
+    pts.push_back(radius(rng) * Vec<3>(g(rng), g(rng), g(rng)).normalized());
+    drift.push_back(0.02 * o.l0 * Vec<3>(g(rng), g(rng), g(rng)).normalized());  // m per step, along the wall or across it
+  }
+  WallContacts<3> reused, exact;
+  for (auto* c : {&reused, &exact}) {
+    c->resize(pts.size());
+    c->invalidate();
+  }
+  std::size_t reuses = 0, compared = 0;
+  double worst = 0.0;
+  for (int step = 0; step < 30; ++step) {
+    for (std::size_t i = 0; i < pts.size(); ++i) pts[i] += drift[i];
+    reuses += update_contacts(walls, model, pts, reused).reused;
+    exact.invalidate();
+    update_contacts(walls, exact_model, pts, exact);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (reused.count[i] == 0 || exact.count[i] == 0) continue;
+      const double moved = (pts[i] - reused.anchor[i]).norm();
+      const double error = reused.contact[i][0].distance - exact.contact[i][0].distance;
+      INFO("particle " << i << " step " << step << ", moved " << moved << " m since its query");
+      REQUIRE(error >= -1e-12);  // the kept facet is never nearer than the nearest
+      REQUIRE(error <= 2.0 * moved + 1e-12);
+      worst = std::max(worst, error);
+      ++compared;
+    }
+  }
+  CHECK(reuses > compared / 2);  // most near-wall updates were reuses
+  CHECK(worst > 0.0);  // a facet did switch, so the bound was exercised (measured: 0.008 l0 here)
 }

@@ -2,9 +2,13 @@
 #include "geometry/primitives.hpp"
 #include "geometry/wall_index.hpp"
 
+#include "support.hpp"
+
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 using namespace slosh::geometry;
 
@@ -75,6 +79,34 @@ TEST_CASE("query_within returns every triangle within the radius, nearest first"
     const int n = index->query_within(p, radius, c);
     REQUIRE(n == expected);
     for (int j = 1; j < n; ++j) REQUIRE(c[j - 1].distance <= c[j].distance);
+  }
+}
+
+// The query shrinks its radius to the farthest kept candidate once the caller's buffer is full;
+// the answer must still be the nearest out.size() triangles, each once, in order, ties by index.
+TEST_CASE("a full candidate buffer holds exactly the nearest triangles of a fine sphere", "[geometry]") {
+  const TriangleMesh mesh = slosh::test::uv_sphere(0.05, 96, 48);  // 9,216 triangles, edges about 3 mm
+  const auto index = make_triangle_index(mesh);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-0.06, 0.06);
+  for (int k = 0; k < 300; ++k) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const double radius = 0.02;  // m: hundreds of triangles near the surface
+    std::vector<std::pair<double, int>> all;
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      const double d = (closest_point_on_triangle(p, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]) - p).norm();
+      if (d <= radius) all.emplace_back(d, static_cast<int>(t));
+    }
+    std::sort(all.begin(), all.end());
+    WallCandidate c[12];
+    const int n = index->query_within(p, radius, c);
+    INFO("query " << p.transpose() << " with " << all.size() << " triangles within the radius");
+    REQUIRE(n == static_cast<int>(std::min<std::size_t>(all.size(), 12)));
+    for (int j = 0; j < n; ++j) {
+      REQUIRE(c[j].primitive == all[static_cast<std::size_t>(j)].second);
+      REQUIRE(c[j].distance == Approx(all[static_cast<std::size_t>(j)].first).margin(1e-12));
+    }
   }
 }
 
