@@ -100,26 +100,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     const CsrView A = L.A;
     const std::size_t m = A.rows;
 
-    // Diagonal, and the l1 smoother's blocks.
-    diag_.resize(m);
-    for_rows(m, [&](std::size_t i) {
-      double d = 0.0;
-      for (int k = A.start[i]; k < A.start[i + 1]; ++k)
-        if (static_cast<std::size_t>(A.col[k]) == i) d += A.val[k];
-      diag_[i] = d;
-    });
-    for (std::size_t i = 0; i < m; ++i)
-      if (!(diag_[i] > 0.0)) return false;
-    L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, threads);
-    L.inv_l1_diag.resize(static_cast<Eigen::Index>(m));
-    for_blocks(m, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i) {
-        double d = diag_[i];
-        for (int k = A.start[i]; k < A.start[i + 1]; ++k)
-          if (static_cast<std::size_t>(A.col[k]) < begin || static_cast<std::size_t>(A.col[k]) >= end) d += std::abs(A.val[k]);
-        L.inv_l1_diag[static_cast<Eigen::Index>(i)] = 1.0 / d;
-      }
-    });
+    if (!setup_smoother(L, threads)) return false;
     if (m <= static_cast<std::size_t>(options_.coarse_rows) || used_ >= static_cast<std::size_t>(options_.max_levels)) break;
 
     // Strong connections: |a_ij| >= theta sqrt(m_i m_j), m_i the largest off-diagonal of row i (the
@@ -253,7 +234,48 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     multiply(R, AP, C.owned);
     C.A = view_of(C.owned);
   }
-  // Coarsest level: sparse LDL^T (symmetric, so its rows are its columns).
+  return factor_coarsest();
+}
+
+bool AmgPreconditioner::refresh(const SparseRows& fine) {
+  if (used_ == 0 || static_cast<std::size_t>(fine.rows()) != levels_[0].A.rows) return build(fine);
+  // The coarse levels stay as built: the V-cycle smooths with the new matrix and corrects with
+  // the old coarse operators, still a symmetric positive-definite preconditioner. Recomputing the
+  // coarse operators R A P as well cost 4x more setup for the same iterations (2D tank at rest,
+  // l0 = 2.5 mm: 13.4 per step either way).
+  levels_[0].A = {static_cast<std::size_t>(fine.rows()), static_cast<std::size_t>(fine.cols()), fine.outerIndexPtr(),
+                  fine.innerIndexPtr(), fine.valuePtr()};
+  return setup_smoother(levels_[0], static_cast<std::size_t>(std::max(1, thread_count())));
+}
+
+// The diagonal, checked positive, and the l1 smoother's blocks and inverse diagonal.
+bool AmgPreconditioner::setup_smoother(Level& L, std::size_t threads) {
+  const CsrView A = L.A;
+  const std::size_t m = A.rows;
+  diag_.resize(m);
+  for_rows(m, [&](std::size_t i) {
+    double d = 0.0;
+    for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+      if (static_cast<std::size_t>(A.col[k]) == i) d += A.val[k];
+    diag_[i] = d;
+  });
+  for (std::size_t i = 0; i < m; ++i)
+    if (!(diag_[i] > 0.0)) return false;
+  L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, threads);
+  L.inv_l1_diag.resize(static_cast<Eigen::Index>(m));
+  for_blocks(m, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      double d = diag_[i];
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+        if (static_cast<std::size_t>(A.col[k]) < begin || static_cast<std::size_t>(A.col[k]) >= end) d += std::abs(A.val[k]);
+      L.inv_l1_diag[static_cast<Eigen::Index>(i)] = 1.0 / d;
+    }
+  });
+  return true;
+}
+
+// Coarsest level: sparse LDL^T (symmetric, so its rows are its columns).
+bool AmgPreconditioner::factor_coarsest() {
   const CsrView& last = levels_[used_ - 1].A;
   coarse_entries_.clear();
   for (std::size_t i = 0; i < last.rows; ++i)

@@ -72,6 +72,12 @@ class AmgPreconditioner {
   // A must stay alive and unchanged while apply() is used. Returns false when A cannot be
   // handled (a non-positive diagonal, a singular coarsest level); the caller falls back.
   bool build(const SparseRows& A);
+  // Reuses the last build's hierarchy for a new matrix with the same unknowns (a step later: the
+  // same particles, slightly moved): only the fine level's smoother is set up for it; the
+  // prolongators and coarse operators stay those of the build. Builds anew when the size differs
+  // or nothing was built. Returns as build() does. The caller rebuilds when the iterations show
+  // the hierarchy has drifted from the matrix (ppe.cpp).
+  bool refresh(const SparseRows& A);
   // z = M^-1 r: one symmetric V-cycle. z is resized.
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
@@ -89,6 +95,8 @@ class AmgPreconditioner {
     std::size_t blocks = 1;
     mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level
   };
+  bool setup_smoother(Level& L, std::size_t threads);  // false: a non-positive diagonal
+  bool factor_coarsest();
   void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
   void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C);

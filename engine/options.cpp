@@ -24,6 +24,7 @@ void validate(const ModelOptions& m, const FluidOptions& f) {
   require(finite(m.viscous_dt_ratio) && m.viscous_dt_ratio > 0.0, "model.viscous_dt_ratio", "must be > 0", m.viscous_dt_ratio);
   require(finite(m.gamma) && m.gamma >= 0.0 && m.gamma <= 1.0, "model.gamma", "the source blending must lie in [0, 1]; the paper uses 0.01..0.05", m.gamma);
   require(finite(m.ppe_tolerance) && m.ppe_tolerance > 0.0 && m.ppe_tolerance < 1.0, "model.ppe_tolerance", "must lie in (0, 1)", m.ppe_tolerance);
+  require(m.amg_reuse_steps >= 1, "model.amg_reuse_steps", "must be >= 1 (1 rebuilds the AMG hierarchy every step)", m.amg_reuse_steps);
   require(m.ppe_max_iterations > 0, "model.ppe_max_iterations", "must be positive", m.ppe_max_iterations);
   require(finite(m.beta1) && m.beta1 > 0.0 && m.beta1 <= 1.0, "model.beta1", "must lie in (0, 1]", m.beta1);
   require(finite(m.beta2) && m.beta2 > 0.0 && m.beta2 <= 1.0, "model.beta2", "must lie in (0, 1]", m.beta2);

@@ -17,6 +17,11 @@
 namespace slosh::engine {
 namespace {
 
+// A refreshed AMG hierarchy (old aggregates, new coarse operators) that needs more than this many
+// times the CG iterations of its last full build has drifted from the matrix: rebuild next step.
+// 1.5: iterations vary by a few from step to step at a fixed hierarchy; half as many again is drift.
+constexpr double kAmgRebuildIterationRatio = 1.5;
+
 struct Entry {
   int col;
   double value;
@@ -145,15 +150,30 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
       x_ = guess;
       if (use_cg && (p == Preconditioner::jacobi || p == Preconditioner::amg)) {
         const AmgPreconditioner* m_inv = nullptr;
+        bool fresh = false;
         if (p == Preconditioner::amg) {
           Stopwatch setup;
-          if (amg_.build(A_)) {
+          const bool same_unknowns = !amg_stale_ && amg_particles_ == particle_of_;
+          fresh = !same_unknowns || amg_age_ + 1 >= o.amg_reuse_steps;
+          const bool ok = fresh ? amg_.build(A_) : amg_.refresh(A_);
+          if (ok) {
             m_inv = &amg_;
             result.amg_levels = amg_.levels();
+          }
+          amg_stale_ = !ok;
+          if (fresh) {
+            amg_particles_ = particle_of_;
+            amg_age_ = 0;
+          } else {
+            ++amg_age_;
           }
           result.setup_seconds += setup.seconds();
         }
         const CgSummary cg = conjugate_gradient(A_, b_, x_, o.ppe_tolerance, o.ppe_max_iterations, m_inv, cg_work_);
+        if (p == Preconditioner::amg) {
+          if (fresh) amg_build_iterations_ = cg.iterations;
+          else if (cg.iterations > kAmgRebuildIterationRatio * std::max(amg_build_iterations_, 1)) amg_stale_ = true;
+        }
         result.iterations = cg.iterations;
         result.residual = cg.residual;
         result.converged = cg.converged;

@@ -52,6 +52,12 @@ class PressureSolver {
   std::vector<int> particle_of_;
   std::vector<int> lengths_;  // row offsets of the compressed matrix, kept between steps
   AmgPreconditioner amg_;
+  // The unknowns (particle of each row) of the last full AMG build, the steps since, and that
+  // build's CG iterations: a refresh is valid only for the same unknowns.
+  std::vector<int> amg_particles_;
+  int amg_age_ = 0;
+  int amg_build_iterations_ = 0;
+  bool amg_stale_ = true;
   CgWorkspace cg_work_;
 };
 

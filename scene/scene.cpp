@@ -408,6 +408,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
                      : pre == "jacobi" ? engine::Preconditioner::jacobi : engine::Preconditioner::automatic;
     o.ppe_tolerance = m.number("ppe_tolerance", o.ppe_tolerance);
     o.ppe_max_iterations = m.integer("ppe_max_iterations", o.ppe_max_iterations);
+    o.amg_reuse_steps = m.integer("amg_reuse_steps", o.amg_reuse_steps);
     o.clamp_negative_pressure = m.boolean("clamp_negative_pressure", o.clamp_negative_pressure);
     o.beta1 = m.number("beta1", o.beta1);
     o.beta2 = m.number("beta2", o.beta2);

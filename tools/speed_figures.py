@@ -10,13 +10,17 @@
              smallest; the growth of each from 10k to 160k particles.
   glass      scenarios/wine-glass.toml at its default l0, a short stretch of the motion: the wall
              pass (wall queries + wall terms + guard) as a fraction of the step.
+  terms      the per-step tank with each optional physics term switched off in turn (viscosity,
+             artificial viscosity, collision) and all three off, 2 threads, the variants alternating:
+             us per particle-step against the run with every term on ("a scene pays only for what
+             it turns on").
   memory     the 3D tank (scenarios/hydrostatic-90-3d.toml) at l0 = 0.01 m, a few steps, under
              /usr/bin/time -v: peak resident memory per particle.
 Each run starts from the scene's initial state: the steps measured are the first ones of a tank at
 rest with hydrostatic initial pressure (the PPE's warm start is good; a sloshing tank needs a few
 more iterations). Writes DIR/speed-figures.json and DIR/speed-figures.md.
 
-Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--only per-step,growth,glass,memory]
+Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--only per-step,growth,glass,terms,memory]
 Runs under /usr/bin/python3; exports OMP_WAIT_POLICY=passive unless set.
 """
 import argparse
@@ -68,7 +72,7 @@ def main():
     ap.add_argument("--slosh", default=os.path.join(ROOT, "build", "release", "slosh"))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--steps", type=int, default=150)
-    ap.add_argument("--only", default="per-step,growth,glass,memory")
+    ap.add_argument("--only", default="per-step,growth,glass,terms,memory")
     args = ap.parse_args()
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
@@ -112,16 +116,48 @@ def main():
                f"PPE iterations x{fig['growth']['ppe_iteration_growth']:.2f}.", ""]
 
     if "glass" in only:
-        s = run(args, "wine-glass.toml", os.path.join(args.out, "glass"), ["simulation.end_time=0.1"], 2)
-        sp = split(s)
-        wall = sum(sp.get(k, 0) for k in WALL_PHASES)
-        fig["glass"] = {"particles": s["particles"], "steps": s["steps"], "us": s["us_per_particle_step"], "wall_share": wall, "split": sp,
-                        "wall_queries": s["wall_queries"], "wall_queries_skipped": s["wall_queries_skipped"]}
+        # The default (facets reused while a particle moves < 0.1 l0 relative to the glass) and
+        # every particle queried exactly, alternating.
+        runs = {"reuse": [], "exact": []}
+        for r in range(args.repeat):
+            for name, reuse in (("reuse", None), ("exact", "0")):
+                sets = ["simulation.end_time=0.1"] + ([f"model.wall_reuse_distance={reuse}"] if reuse else [])
+                runs[name].append(run(args, "wine-glass.toml", os.path.join(args.out, f"glass-{name}-{r}"), sets, 2))
+        def share(s):
+            sp = split(s)
+            return sum(sp.get(k, 0) for k in WALL_PHASES), sp
+        med = {k: statistics.median(share(s)[0] for s in v) for k, v in runs.items()}
+        s = runs["reuse"][-1]
+        sp = share(s)[1]
+        fig["glass"] = {"particles": s["particles"], "steps": s["steps"], "us": statistics.median(x["us_per_particle_step"] for x in runs["reuse"]),
+                        "wall_share": med["reuse"], "wall_share_exact": med["exact"],
+                        "wall_shares": [share(x)[0] for x in runs["reuse"]], "wall_shares_exact": [share(x)[0] for x in runs["exact"]],
+                        "split": sp, "wall_queries": s["wall_queries"], "wall_queries_reused": s.get("wall_queries_reused", 0),
+                        "wall_queries_skipped": s["wall_queries_skipped"]}
         md += ["## Wine glass, default l0, first 0.1 s, 2 threads", "",
-               f"{s['particles']} particles, {s['steps']} steps, {s['us_per_particle_step']:.2f} us/particle-step; wall pass "
-               f"(queries {100 * sp.get('wall_queries', 0):.1f} %, terms {100 * sp.get('wall_terms', 0):.1f} %, guard "
-               f"{100 * sp.get('guard', 0):.1f} %): **{100 * wall:.1f} %** of the step; {s['wall_queries']} queries, "
-               f"{s['wall_queries_skipped']} skipped by the far-particle bound.", ""]
+               f"{s['particles']} particles, {s['steps']} steps, {fig['glass']['us']:.2f} us/particle-step (median of {args.repeat}); "
+               f"wall pass (last run: queries {100 * sp.get('wall_queries', 0):.1f} %, terms {100 * sp.get('wall_terms', 0):.1f} %, guard "
+               f"{100 * sp.get('guard', 0):.1f} %): **{100 * med['reuse']:.1f} %** of the step (median; runs "
+               f"{', '.join(f'{100 * x:.1f}' for x in fig['glass']['wall_shares'])} %). Every particle queried exactly "
+               f"(model.wall_reuse_distance = 0): {100 * med['exact']:.1f} %. {s['wall_queries']} queries, "
+               f"{s.get('wall_queries_reused', 0)} reuses, {s['wall_queries_skipped']} skipped by the far-particle bound.", ""]
+
+    if "terms" in only:
+        variants = [("all on", []), ("viscosity off", ["model.viscosity=false"]),
+                    ("artificial viscosity off", ["model.artificial_viscosity=false"]), ("collision off", ["model.collision=false"]),
+                    ("all three off", ["model.viscosity=false", "model.artificial_viscosity=false", "model.collision=false"])]
+        us = {name: [] for name, _ in variants}
+        for r in range(args.repeat):
+            for k, (name, sets) in enumerate(variants):
+                s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"terms-{k}-{r}"), tank_sets(0.0025, args.steps) + sets, 2)
+                us[name].append(s["us_per_particle_step"])
+        med = {k: statistics.median(v) for k, v in us.items()}
+        fig["terms"] = {"us": us, "median_us": med, "ratio_to_all_on": {k: v / med["all on"] for k, v in med.items()}}
+        md += ["## Physics terms switched off, 2D tank l0 = 2.5 mm, 2 threads", "",
+               "| variant | us/particle-step (median) | against all on | runs |", "|---|---|---|---|"]
+        for name, _ in variants:
+            md.append(f"| {name} | {med[name]:.3f} | {med[name] / med['all on']:.3f} | {', '.join(f'{x:.3f}' for x in us[name])} |")
+        md.append("")
 
     if "memory" in only:
         s = run(args, "hydrostatic-90-3d.toml", os.path.join(args.out, "memory-3d"), ["simulation.l0=0.01", "simulation.end_time=0.005"], 2, timed=True)

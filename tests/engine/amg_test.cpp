@@ -146,3 +146,53 @@ TEST_CASE("AMG refuses a matrix with a non-positive diagonal", "[amg]") {
   AmgPreconditioner M;
   CHECK_FALSE(M.build(A));
 }
+
+// Refresh keeps the last build's hierarchy and sets up only the fine smoother for a new matrix:
+// on the matrix it was built for it is the same preconditioner (bit for bit), and on a matrix whose
+// weights moved by up to 10 % (particles a step later) CG still reaches the residual, in at most
+// kAmgRebuildIterationRatio (ppe.cpp, 1.5) times the iterations of a fresh build.
+TEST_CASE("An AMG refresh equals a build on the same matrix and still preconditions a perturbed one", "[amg]") {
+  const SparseRows A = mps_laplacian(60);
+  SparseRows B = A;  // off-diagonal weights scaled by 1 +- 10 %, symmetric, rows kept diagonally dominant
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int i = 0; i < B.outerSize(); ++i)
+    for (SparseRows::InnerIterator it(B, i); it; ++it)
+      if (it.col() > i) it.valueRef() *= 1.0 + u(gen);
+  for (int i = 0; i < B.outerSize(); ++i)
+    for (SparseRows::InnerIterator it(B, i); it; ++it)
+      if (it.col() < i) it.valueRef() = B.coeff(it.col(), i);
+  for (int i = 0; i < B.outerSize(); ++i) {
+    double off = 0.0, diag_from_a = 0.0, off_a = 0.0;
+    for (SparseRows::InnerIterator it(B, i); it; ++it)
+      if (it.col() != i) off += it.value();
+    for (SparseRows::InnerIterator it(A, i); it; ++it)
+      if (it.col() != i) off_a += it.value();
+    diag_from_a = A.coeff(i, i);
+    B.coeffRef(i, i) = diag_from_a + off_a - off;  // the same Dirichlet part, the new row sum
+  }
+  const Eigen::VectorXd r = random_vector(A.rows(), 5);
+  AmgPreconditioner built, refreshed;
+  REQUIRE(built.build(A));
+  REQUIRE(refreshed.build(A));
+  REQUIRE(refreshed.refresh(A));
+  Eigen::VectorXd z1, z2;
+  built.apply(r, z1);
+  refreshed.apply(r, z2);
+  CHECK((z1 - z2).norm() == 0.0);
+
+  auto iterations = [&](const AmgPreconditioner& M) {
+    const Eigen::VectorXd b = B * random_vector(B.rows(), 7);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(B.rows());
+    CgWorkspace work;
+    const CgSummary s = conjugate_gradient(B, b, x, 1e-8, 5000, &M, work);
+    REQUIRE(s.converged);
+    return s.iterations;
+  };
+  AmgPreconditioner fresh;
+  REQUIRE(fresh.build(B));
+  REQUIRE(refreshed.refresh(B));
+  const int n_fresh = iterations(fresh), n_refreshed = iterations(refreshed);
+  INFO("fresh " << n_fresh << ", refreshed " << n_refreshed << " iterations");
+  CHECK(n_refreshed <= 1.5 * n_fresh);
+}
