@@ -146,17 +146,28 @@ def main():
         variants = [("all on", []), ("viscosity off", ["model.viscosity=false"]),
                     ("artificial viscosity off", ["model.artificial_viscosity=false"]), ("collision off", ["model.collision=false"]),
                     ("all three off", ["model.viscosity=false", "model.artificial_viscosity=false", "model.collision=false"])]
+        # The phases that hold the optional terms: the explicit stage (viscosity, and the wall's
+        # virtual points it needs), collision, and the correction (pressure gradient plus the
+        # artificial viscosity's).
+        phases = ("explicit", "wall_terms", "collision", "correction")
         us = {name: [] for name, _ in variants}
+        sec = {name: {ph: [] for ph in phases} for name, _ in variants}
         for r in range(args.repeat):
             for k, (name, sets) in enumerate(variants):
                 s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"terms-{k}-{r}"), tank_sets(0.0025, args.steps) + sets, 2)
                 us[name].append(s["us_per_particle_step"])
+                for ph in phases:
+                    sec[name][ph].append(s["phase_seconds"].get(ph, 0.0))
         med = {k: statistics.median(v) for k, v in us.items()}
-        fig["terms"] = {"us": us, "median_us": med, "ratio_to_all_on": {k: v / med["all on"] for k, v in med.items()}}
+        med_sec = {k: {ph: statistics.median(v) for ph, v in d.items()} for k, d in sec.items()}
+        fig["terms"] = {"us": us, "median_us": med, "ratio_to_all_on": {k: v / med["all on"] for k, v in med.items()},
+                        "phase_seconds_median": med_sec}
         md += ["## Physics terms switched off, 2D tank l0 = 2.5 mm, 2 threads", "",
-               "| variant | us/particle-step (median) | against all on | runs |", "|---|---|---|---|"]
+               "| variant | us/particle-step (median) | against all on | " + " | ".join(f"{ph} (s)" for ph in phases) + " | runs |",
+               "|---|---|---|" + "---|" * len(phases) + "---|"]
         for name, _ in variants:
-            md.append(f"| {name} | {med[name]:.3f} | {med[name] / med['all on']:.3f} | {', '.join(f'{x:.3f}' for x in us[name])} |")
+            md.append(f"| {name} | {med[name]:.3f} | {med[name] / med['all on']:.3f} | "
+                      + " | ".join(f"{med_sec[name][ph]:.2f}" for ph in phases) + f" | {', '.join(f'{x:.3f}' for x in us[name])} |")
         md.append("")
 
     if "memory" in only:
