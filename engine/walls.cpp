@@ -564,22 +564,26 @@ class GStoP final : public WallModel<D> {
           sums.u[a][p] = w * velocities[i][a];
         }
       }
-      double* const support = sums.support.data();
-      double* const x0 = sums.x[0].data();
-      double* const x1 = sums.x[1].data();
-      double* const x2 = sums.x[D - 1].data();  // unused in 2D
-      double* const u0 = sums.u[0].data();
-      double* const u1 = sums.u[1].data();
-      double* const u2 = sums.u[D - 1].data();
+      double* __restrict const support = sums.support.data();
+      const double* __restrict const x0 = sums.x[0].data();
+      const double* __restrict const x1 = sums.x[1].data();
+      const double* __restrict const x2 = sums.x[D - 1].data();  // unused in 2D
+      double* __restrict const u0 = sums.u[0].data();
+      double* __restrict const u1 = sums.u[1].data();
+      double* __restrict const u2 = sums.u[D - 1].data();
+      const double inv_re2 = 1.0 / re2;
       for (int s = list.begin(i); s < list.end(i); ++s) {
         const int j = list.index[s];
         const double p0 = positions[j][0], p1 = positions[j][1], p2 = positions[j][D - 1];
         const double v0 = velocities[j][0], v1 = velocities[j][1], v2 = velocities[j][D - 1];
+        // kernel_weight_squared without its branch or division: t <= 0 beyond re gives w = 0
+        // (at most a 1e-48 weight where r^2 rounds just below re^2, below any sum's round-off).
 #pragma omp simd
         for (int p = 0; p < m; ++p) {
-          double r2 = (p0 - x0[p]) * (p0 - x0[p]) + (p1 - x1[p]) * (p1 - x1[p]);
-          if constexpr (D == 3) r2 += (p2 - x2[p]) * (p2 - x2[p]);
-          const double t = std::max(1.0 - r2 / re2, 0.0);  // kernel_weight_squared, branch-free
+          const double d0 = p0 - x0[p], d1 = p1 - x1[p], d2 = D == 3 ? p2 - x2[p] : 0.0;
+          const double r2 = d0 * d0 + d1 * d1 + d2 * d2;
+          const double t0 = 1.0 - r2 * inv_re2;
+          const double t = t0 > 0.0 ? t0 : 0.0;
           const double w = t * t * t;
           support[p] += w;
           u0[p] += w * v0;
