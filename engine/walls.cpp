@@ -442,11 +442,12 @@ namespace {
 // allocates nothing once the largest stamp has been seen.
 template <int D>
 struct MirrorSums {
-  std::vector<double> x[D], u[D], support;
-  void resize(std::size_t m) {
-    if (support.size() >= m) return;
-    support.resize(m);
-    for (int a = 0; a < D; ++a) x[a].resize(m), u[a].resize(m);
+  typedef double V2 __attribute__((vector_size(16)));  // two points
+  std::vector<V2> x[D], u[D], support;
+  void resize(std::size_t pairs) {
+    if (support.size() >= pairs) return;
+    support.resize(pairs);
+    for (int a = 0; a < D; ++a) x[a].resize(pairs), u[a].resize(pairs);
   }
 };
 
@@ -553,49 +554,67 @@ class GStoP final : public WallModel<D> {
       // support test, and with the velocities it is the Shepard average of the fluid velocity
       // there (eq. 36, normalised as eq. 25). Squared distances, no square root; the inner loop
       // runs over the points, contiguous, so it vectorises.
+      // The points are taken two at a time (GCC vector types: SSE2 on x86-64, scalar code where a
+      // target has no vector unit); an odd count is padded with a point far from everything,
+      // whose weights are zero.
       MirrorSums<D>& sums = mirror_sums<D>();
-      sums.resize(static_cast<std::size_t>(m));
-      for (int p = 0; p < m; ++p) {
-        const Vec<D>& mirror = out.mirror[first + p];
-        const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
-        sums.support[p] = w;
-        for (int a = 0; a < D; ++a) {
-          sums.x[a][p] = positions[i][a] + mirror[a];
-          sums.u[a][p] = w * velocities[i][a];
+      const int pairs = (m + 1) / 2;
+      sums.resize(static_cast<std::size_t>(pairs));
+      constexpr double kFar = 1e30;  // m: no particle lies within re of it
+      for (int p = 0; p < 2 * pairs; ++p) {
+        const int h = p / 2, lane = p % 2;
+        if (p < m) {
+          const Vec<D>& mirror = out.mirror[first + p];
+          const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
+          sums.support[h][lane] = w;
+          for (int a = 0; a < D; ++a) {
+            sums.x[a][h][lane] = positions[i][a] + mirror[a];
+            sums.u[a][h][lane] = w * velocities[i][a];
+          }
+        } else {
+          sums.support[h][lane] = 0.0;
+          for (int a = 0; a < D; ++a) sums.x[a][h][lane] = kFar, sums.u[a][h][lane] = 0.0;
         }
       }
-      double* __restrict const support = sums.support.data();
-      const double* __restrict const x0 = sums.x[0].data();
-      const double* __restrict const x1 = sums.x[1].data();
-      const double* __restrict const x2 = sums.x[D - 1].data();  // unused in 2D
-      double* __restrict const u0 = sums.u[0].data();
-      double* __restrict const u1 = sums.u[1].data();
-      double* __restrict const u2 = sums.u[D - 1].data();
+      using V2 = typename MirrorSums<D>::V2;
+      V2* __restrict const support = sums.support.data();
+      const V2* __restrict const x0 = sums.x[0].data();
+      const V2* __restrict const x1 = sums.x[1].data();
+      const V2* __restrict const x2 = sums.x[D - 1].data();  // unused in 2D
+      V2* __restrict const u0 = sums.u[0].data();
+      V2* __restrict const u1 = sums.u[1].data();
+      V2* __restrict const u2 = sums.u[D - 1].data();
       const double inv_re2 = 1.0 / re2;
+      const V2 zero = {0.0, 0.0};
       for (int s = list.begin(i); s < list.end(i); ++s) {
         const int j = list.index[s];
         const double p0 = positions[j][0], p1 = positions[j][1], p2 = positions[j][D - 1];
         const double v0 = velocities[j][0], v1 = velocities[j][1], v2 = velocities[j][D - 1];
         // kernel_weight_squared without its branch or division: t <= 0 beyond re gives w = 0
         // (at most a 1e-48 weight where r^2 rounds just below re^2, below any sum's round-off).
-#pragma omp simd
-        for (int p = 0; p < m; ++p) {
-          const double d0 = p0 - x0[p], d1 = p1 - x1[p], d2 = D == 3 ? p2 - x2[p] : 0.0;
-          const double r2 = d0 * d0 + d1 * d1 + d2 * d2;
-          const double t0 = 1.0 - r2 * inv_re2;
-          const double t = t0 > 0.0 ? t0 : 0.0;
-          const double w = t * t * t;
-          support[p] += w;
-          u0[p] += w * v0;
-          u1[p] += w * v1;
-          if constexpr (D == 3) u2[p] += w * v2;
+        for (int h = 0; h < pairs; ++h) {
+          const V2 d0 = p0 - x0[h], d1 = p1 - x1[h];
+          V2 r2 = d0 * d0 + d1 * d1;
+          if constexpr (D == 3) {
+            const V2 d2 = p2 - x2[h];
+            r2 += d2 * d2;
+          }
+          const V2 t0 = 1.0 - r2 * inv_re2;
+          const V2 t = t0 > zero ? t0 : zero;
+          const V2 w = t * t * t;
+          support[h] += w;
+          u0[h] += w * v0;
+          u1[h] += w * v1;
+          if constexpr (D == 3) u2[h] += w * v2;
         }
       }
       // 3. Keep the points whose mirror lies in fluid, in order, with the no-slip velocity: the
       // mean of u_k and u(r_k') is u_wall.
+      auto at = [](const std::vector<V2>& v, int p) { return v[static_cast<std::size_t>(p / 2)][p % 2]; };
       k = first;
       for (int p = 0; p < m; ++p) {
-        if (sums.support[p] < support_needed) continue;
+        const double total = at(sums.support, p);
+        if (total < support_needed) continue;
         const int from = first + p;
         if (k != from) {
           out.offset[k] = out.offset[from];
@@ -605,7 +624,7 @@ class GStoP final : public WallModel<D> {
           out.contact[k] = out.contact[from];
         }
         Vec<D> u_fluid;
-        for (int a = 0; a < D; ++a) u_fluid[a] = sums.u[a][p] / sums.support[p];
+        for (int a = 0; a < D; ++a) u_fluid[a] = at(sums.u[a], p) / total;
         out.velocity[k] = 2.0 * u_wall[out.contact[k]] - u_fluid;
         ++k;
       }
