@@ -6,8 +6,9 @@
              --repeat runs, the two thread counts alternating so both see the same machine), the
              2-thread speed-up as the ratio of the medians, and the phase split of the 2-thread run.
   growth     the same tank at l0 = 5, 2.5 and 1.25 mm (9,600 / 38,400 / 153,600 particles), same
-             number of steps, 2 threads: us per particle-step and PPE iterations against the
-             smallest; the growth of each from 10k to 160k particles.
+             number of steps, 2 threads, --repeat runs per size (sizes alternating, medians): us per
+             particle-step and PPE iterations against the smallest; the growth of each from 10k to
+             160k particles.
   glass      scenarios/wine-glass.toml at its default l0, a short stretch of the motion: the wall
              pass (wall queries + wall terms + guard) as a fraction of the step.
   terms      the per-step tank with each optional physics term switched off in turn (viscosity,
@@ -101,17 +102,28 @@ def main():
                "Split (2 threads): " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in sorted(split(last[2]).items(), key=lambda kv: -kv[1])), ""]
 
     if "growth" in only:
+        # --repeat runs per size, the sizes alternating, the median taken: single runs on shared
+        # cores spread by up to 25 %.
+        sizes = (0.005, 0.0025, 0.00125)
+        runs = {l0: [] for l0 in sizes}
+        for r in range(args.repeat):
+            for l0 in sizes:
+                runs[l0].append(run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"growth-{l0}-{r}"), tank_sets(l0, args.steps), 2))
         rows = []
-        for l0 in (0.005, 0.0025, 0.00125):
-            s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"growth-{l0}"), tank_sets(l0, args.steps), 2)
-            rows.append({"l0": l0, "particles": s["particles"], "steps": s["steps"], "us": s["us_per_particle_step"],
-                         "ppe_iterations_mean": s["ppe_iterations_mean"], "split": split(s)})
+        for l0 in sizes:
+            s = runs[l0][-1]
+            rows.append({"l0": l0, "particles": s["particles"], "steps": s["steps"],
+                         "us": statistics.median(x["us_per_particle_step"] for x in runs[l0]),
+                         "us_runs": [x["us_per_particle_step"] for x in runs[l0]],
+                         "ppe_iterations_mean": statistics.median(x["ppe_iterations_mean"] for x in runs[l0]), "split": split(s)})
         fig["growth"] = {"rows": rows, "us_growth": rows[-1]["us"] / rows[0]["us"],
                          "ppe_iteration_growth": rows[-1]["ppe_iterations_mean"] / rows[0]["ppe_iterations_mean"]}
-        md += ["## Cost growth, 2 threads", "", "| l0 (m) | particles | steps | us/particle-step | PPE iterations | PPE share |", "|---|---|---|---|---|---|"]
+        md += ["## Cost growth, 2 threads", "", f"Median of {args.repeat} runs per size.", "",
+               "| l0 (m) | particles | steps | us/particle-step | runs | PPE iterations | PPE share |", "|---|---|---|---|---|---|---|"]
         for r in rows:
             ppe = r["split"].get("ppe_solve", 0) + r["split"].get("ppe_setup", 0) + r["split"].get("ppe_assembly", 0)
-            md.append(f"| {r['l0']} | {r['particles']} | {r['steps']} | {r['us']:.3f} | {r['ppe_iterations_mean']:.1f} | {100 * ppe:.1f} % |")
+            md.append(f"| {r['l0']} | {r['particles']} | {r['steps']} | {r['us']:.3f} | {', '.join(f'{x:.3f}' for x in r['us_runs'])} | "
+                      f"{r['ppe_iterations_mean']:.1f} | {100 * ppe:.1f} % |")
         md += ["", f"From {rows[0]['particles']} to {rows[-1]['particles']} particles: us/particle-step x{fig['growth']['us_growth']:.2f}, "
                f"PPE iterations x{fig['growth']['ppe_iteration_growth']:.2f}.", ""]
 
