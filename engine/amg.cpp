@@ -238,7 +238,8 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
 }
 
 bool AmgPreconditioner::refresh(const SparseRows& fine) {
-  if (used_ == 0 || static_cast<std::size_t>(fine.rows()) != levels_[0].A.rows) return build(fine);
+  // One level is the coarsest: its factorisation is of the old matrix, so factor anew (build).
+  if (used_ <= 1 || static_cast<std::size_t>(fine.rows()) != levels_[0].A.rows) return build(fine);
   // The coarse levels stay as built: the V-cycle smooths with the new matrix and corrects with
   // the old coarse operators, still a symmetric positive-definite preconditioner. Recomputing the
   // coarse operators R A P as well cost 4x more setup for the same iterations (2D tank at rest,

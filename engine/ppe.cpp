@@ -17,7 +17,7 @@
 namespace slosh::engine {
 namespace {
 
-// A refreshed AMG hierarchy (old aggregates, new coarse operators) that needs more than this many
+// A refreshed AMG hierarchy (the last build's, with the fine smoother set up anew) that needs more than this many
 // times the CG iterations of its last full build has drifted from the matrix: rebuild next step.
 // 1.5: iterations vary by a few from step to step at a fixed hierarchy; half as many again is drift.
 constexpr double kAmgRebuildIterationRatio = 1.5;

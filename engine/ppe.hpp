@@ -41,6 +41,10 @@ class PressureSolver {
                   const std::vector<double>& number_density, const std::vector<double>& divergence,
                   const std::vector<Vec<D>>* L, const std::vector<Mat<D>>* C, std::vector<double>& pressure);
 
+  // The particles were permuted (Simulation::reorder): the next solve builds its AMG hierarchy
+  // anew, as memory indices no longer name the same particles.
+  void forget_preconditioner() { amg_stale_ = true; }
+
   // The last assembled system, for tests.
   const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
   const Eigen::VectorXd& rhs() const { return b_; }

@@ -120,6 +120,7 @@ void Simulation<D>::reorder() {
   permute(contacts_.travel_at_anchor, order_, scratch_double_);
   permute(contacts_.anchor_body, order_, scratch_vec_);
   permute(contacts_.reach, order_, scratch_double_);
+  ppe_.forget_preconditioner();
 }
 
 template <int D>

@@ -163,6 +163,7 @@ void WallContacts<D>::resize(std::size_t n) {
 template <int D>
 void WallContacts<D>::invalidate() {
   std::fill(clearance.begin(), clearance.end(), 0.0);
+  std::fill(reach.begin(), reach.end(), 0.0);  // no reuse either: reach - moved > re fails
 }
 
 namespace {
@@ -223,14 +224,18 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     // Other walls (and other planes of this one) are bounded as in the far-particle test.
     const double moved_any = single_wall ? moved : std::max(moved, (p - contacts.anchor[i]).norm() + (travel - contacts.travel_at_anchor[i]));
     if (contacts.reach[i] - moved_any <= re) return false;
-    int kept = 0;
+    // A contact that left re would be lost while the particle could come back: query instead.
+    WallContact<D> fresh[kMaxContacts];
     for (int c = 0; c < count; ++c) {
       const geometry::WallCandidate q = walls.closest_on(static_cast<std::size_t>(w), cs[c].primitive, to3<D>(p));
-      if (q.distance >= re) continue;  // moved out of reach of this plane
+      if (q.distance >= re) return false;
       const Vec<D> unit = q.distance > tol ? Vec<D>((from3<D>(q.point) - p) / q.distance) : Vec<D>(-from3<D>(q.face_normal));
-      cs[kept++] = WallContact<D>{unit, q.distance, w, cs[c].primitive};
+      fresh[c] = WallContact<D>{unit, q.distance, w, cs[c].primitive};
     }
-    contacts.count[i] = static_cast<std::uint8_t>(kept);
+    // Nearest first, as a query orders them (G-StoP's covered test relies on it).
+    for (int c = 1; c < count; ++c)
+      for (int e = c; e > 0 && fresh[e].distance < fresh[e - 1].distance; --e) std::swap(fresh[e], fresh[e - 1]);
+    for (int c = 0; c < count; ++c) cs[c] = fresh[c];
     return true;
   };
   using Counts = std::pair<std::size_t, std::size_t>;  // (queried, reused)
@@ -264,8 +269,13 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
         const int found = walls.query_within(w, to3<D>(p), query_radius, buffer, &known);
         // A full buffer says nothing of the candidates beyond its farthest.
         if (found == kCandidatesPerWall) reach = std::min(reach, buffer[found - 1].distance);
-        for (int k = 0; k < found && total < 1 + kMaxContacts * kCandidatesPerWall; ++k)
+        for (int k = 0; k < found; ++k) {
+          if (total == 1 + kMaxContacts * kCandidatesPerWall) {  // no room: nothing is known beyond
+            reach = std::min(reach, buffer[k].distance);
+            break;
+          }
           all[total++] = {buffer[k], static_cast<int>(w)};
+        }
       }
     }
     if (total > 1) std::sort(all + 1, all + total, [](const TaggedCandidate& a, const TaggedCandidate& b) { return a.c.distance < b.c.distance; });
