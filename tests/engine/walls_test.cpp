@@ -391,5 +391,10 @@ TEST_CASE("reused wall contacts stay within twice the distance moved of exact qu
     }
   }
   CHECK(reuses > compared / 2);  // most near-wall updates were reuses
+  // invalidate() forces a query for every particle, reuse included.
+  reused.invalidate();
+  const WallQueryStats after = update_contacts(walls, model, pts, reused);
+  CHECK(after.reused == 0);
+  CHECK(after.queries == pts.size());
   CHECK(worst > 0.0);  // a facet did switch, so the bound was exercised (measured: 0.008 l0 here)
 }
