@@ -111,7 +111,7 @@ struct WallQueryStats {
 // Reuse (model.wall_reuse_distance > 0): a particle whose contacts all lie on one wall and which
 // has moved less than that distance relative to the wall since its last query keeps its contacts'
 // primitives, and each contact is recomputed exactly on its primitive; a query is made when a new
-// wall could have come within re. The cost: a neighbouring facet of a curved mesh that became
+// wall could have come within re or a kept contact has left it. The cost: a neighbouring facet of a curved mesh that became
 // nearer than the kept one is not seen until the next query (measured in docs/validation.md,
 // "Wall-query reuse").
 // only: when given, particles with only[i] == 0 keep their contacts (they have not moved).
