@@ -171,6 +171,13 @@ namespace {
 // Contacts from candidates sorted nearest first: one per distinct wall plane within re. Returns the
 // number accepted; reach gets the distance of the nearest candidate that would have been a new
 // contact within re (it bounds how far the particle may move before the set can change).
+// The unit vector from p to a candidate's closest point; on the wall itself (within tol) the face
+// normal pointing away from the fluid.
+template <int D>
+Vec<D> towards(const geometry::WallCandidate& c, const Vec<D>& p, double tol) {
+  return c.distance > tol ? Vec<D>((from3<D>(c.point) - p) / c.distance) : Vec<D>(-from3<D>(c.face_normal));
+}
+
 template <int D>
 int accept_contacts(const TaggedCandidate* all, int total, const Vec<D>& p, double re, double tol,
                     std::array<WallContact<D>, kMaxContacts>& out, double& reach) {
@@ -178,9 +185,8 @@ int accept_contacts(const TaggedCandidate* all, int total, const Vec<D>& p, doub
   Vec<D> accepted_face[kMaxContacts];
   for (int k = 0; k < total; ++k) {
     const auto& c = all[k].c;
-    const Vec<D> to_wall = from3<D>(c.point) - p;
     const Vec<D> face = from3<D>(c.face_normal);
-    const Vec<D> unit = c.distance > tol ? Vec<D>(to_wall / c.distance) : Vec<D>(-face);
+    const Vec<D> unit = towards<D>(c, p, tol);
     bool is_new_wall = true;
     for (int a = 0; a < accepted && is_new_wall; ++a) {
       if (face.dot(accepted_face[a]) > kSameWallCos) is_new_wall = false;
@@ -229,8 +235,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     for (int c = 0; c < count; ++c) {
       const geometry::WallCandidate q = walls.closest_on(static_cast<std::size_t>(w), cs[c].primitive, to3<D>(p));
       if (q.distance >= re) return false;
-      const Vec<D> unit = q.distance > tol ? Vec<D>((from3<D>(q.point) - p) / q.distance) : Vec<D>(-from3<D>(q.face_normal));
-      fresh[c] = WallContact<D>{unit, q.distance, w, cs[c].primitive};
+      fresh[c] = WallContact<D>{towards<D>(q, p, tol), q.distance, w, cs[c].primitive};
     }
     // Nearest first, as a query orders them (G-StoP's covered test relies on it).
     for (int c = 1; c < count; ++c)
@@ -263,8 +268,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     }
     if (total > 0) {
       const geometry::WallCandidate& c0 = all[0].c;
-      const geometry::KnownWall known{c0.distance > tol ? Eigen::Vector3d((c0.point - to3<D>(p)) / c0.distance) : Eigen::Vector3d(-c0.face_normal),
-                                      c0.distance, c0.face_normal, kSameWallCos, tol};
+      const geometry::KnownWall known{to3<D>(towards<D>(c0, p, tol)), c0.distance, c0.face_normal, kSameWallCos, tol};
       for (std::size_t w = 0; w < walls.size(); ++w) {
         const int found = walls.query_within(w, to3<D>(p), query_radius, buffer, &known);
         // A full buffer says nothing of the candidates beyond its farthest.

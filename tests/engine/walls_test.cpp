@@ -162,23 +162,46 @@ TEMPLATE_TEST_CASE_SIG("ERP mirror: the reflection is orthogonal and its own inv
   }
 }
 
+namespace {
+
+// A 0.2 x 0.4 m tank whose lower half holds lattice fluid (l0 = 0.01 m), with contacts and the
+// neighbour list, for one wall model.
+struct HalfTank {
+  Model<2> model;
+  WallSet<2> walls;
+  std::vector<Vec<2>> pts;
+  WallContacts<2> contacts;
+  NeighbourList list;
+};
+
+HalfTank half_tank(const std::string& wall_model) {
+  HalfTank t;
+  ModelOptions o;
+  o.l0 = 0.01;
+  o.wall_model = wall_model;
+  t.model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  t.walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
+  t.pts = slosh::test::lattice<2>(20, 0.01, 0.0);  // fills [0, 0.2]^2: the lower half of the tank
+  t.contacts.resize(t.pts.size());
+  t.contacts.invalidate();
+  update_contacts(t.walls, t.model, t.pts, t.contacts);
+  t.list = slosh::test::neighbours_of<2>(t.pts, t.model.list_radius);
+  return t;
+}
+
+}  // namespace
+
 // Contract for every registered wall model: virtual points carry the hydrostatic extension of
 // the pressure, so with P = rho g.(r - r_top) in the fluid the whole field is linear and the
 // corrected gradient (walls in the moment matrix) returns rho g next to the walls too.
 TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to the walls", "[walls]") {
   for (const std::string& name : wall_model_names()) {
-    ModelOptions o;
-    o.l0 = 0.01;
-    o.wall_model = name;
-    const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
-    WallSet<2> walls;
-    walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
-    auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);  // fills [0, 0.2]^2: the lower half of the tank
-    WallContacts<2> contacts;
-    contacts.resize(pts.size());
-    contacts.invalidate();
-    update_contacts(walls, model, pts, contacts);
-    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    const HalfTank t = half_tank(name);
+    const Model<2>& model = t.model;
+    const WallSet<2>& walls = t.walls;
+    const auto& pts = t.pts;
+    const WallContacts<2>& contacts = t.contacts;
+    const NeighbourList& list = t.list;
     VirtualPoints<2> vp;
     make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
     std::vector<Mat<2>> C;
@@ -203,18 +226,12 @@ TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to 
 // wall at rest, every model's Shepard or mirror sample is exactly U, so every u_k is -U.
 TEST_CASE("every wall model gives virtual points the no-slip velocity of a uniform flow", "[walls]") {
   for (const std::string& name : wall_model_names()) {
-    ModelOptions o;
-    o.l0 = 0.01;
-    o.wall_model = name;
-    const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
-    WallSet<2> walls;
-    walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(0.2, 0.4))), true);
-    const auto pts = slosh::test::lattice<2>(20, 0.01, 0.0);
-    WallContacts<2> contacts;
-    contacts.resize(pts.size());
-    contacts.invalidate();
-    update_contacts(walls, model, pts, contacts);
-    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    const HalfTank t = half_tank(name);
+    const Model<2>& model = t.model;
+    const WallSet<2>& walls = t.walls;
+    const auto& pts = t.pts;
+    const WallContacts<2>& contacts = t.contacts;
+    const NeighbourList& list = t.list;
     const Vec<2> U(0.3, -0.2);  // m/s
     VirtualPoints<2> vp;
     make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), U), list, contacts, vp);
