@@ -18,7 +18,7 @@ Sizes full_sizes() {
   s.brute_force = 10'000;  // 0.1 s per O(N^2) search in 3D; 100k would take 10 s
   s.operators_3d = {100'000};
   s.operators_2d = {100'000};
-  s.ppe_2d = {10'000, 100'000};
+  s.ppe_2d = {10'000, 40'000, 100'000};
   s.ppe_3d = {10'000};  // 3D 100k: an incomplete LU of 4 M nonzeros, tens of seconds per call
   s.frame_particles = 100'000;
   return s;

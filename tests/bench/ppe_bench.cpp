@@ -103,11 +103,12 @@ void ppe_solve(benchmark::State& state, const PpeCase& c, std::size_t particles,
   }
   ThreadScope scope(threads);
   engine::PpeResult r;
-  double total = 0.0;
+  double total = 0.0, setup = 0.0;
   for (auto _ : state) {
     r = solve_once(b, model, solver, pressure);
     state.SetIterationTime(r.solve_seconds);
     total += r.solve_seconds;
+    setup += r.setup_seconds;
   }
   if (!r.converged || !std::isfinite(r.residual))
     fail(state, std::string(c.name) + " did not converge: " + std::to_string(r.iterations) + " iterations, residual " +
@@ -117,7 +118,10 @@ void ppe_solve(benchmark::State& state, const PpeCase& c, std::size_t particles,
   state.counters["unknowns"] = static_cast<double>(r.unknowns);
   state.counters["ppe_iterations"] = r.iterations;
   state.counters["residual"] = r.residual;
-  state.counters["s_per_iteration"] = total / static_cast<double>(state.iterations()) / std::max(r.iterations, 1);
+  // The Krylov iterations alone: the preconditioner's setup (kept between calls here, as in a run's
+  // reuse window) is reported beside them.
+  state.counters["s_per_iteration"] = (total - setup) / static_cast<double>(state.iterations()) / std::max(r.iterations, 1);
+  state.counters["setup_seconds"] = setup / static_cast<double>(state.iterations());
   state.counters["omp_threads"] = threads;
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / (total / static_cast<double>(state.iterations()));
 }
