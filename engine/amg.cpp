@@ -4,6 +4,7 @@
 #include "core/parallel.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace slosh::engine {
@@ -19,7 +20,7 @@ constexpr double kStallRatio = 0.9;
 template <class F>
 void for_rows(std::size_t n, F&& body) {
   if (n >= kParallelRows) {
-    parallel_for(n, body);
+    parallel_rows(n, body);
   } else {
     for (std::size_t i = 0; i < n; ++i) body(i);
   }
@@ -262,7 +263,7 @@ bool AmgPreconditioner::setup_smoother(Level& L, std::size_t threads) {
   });
   for (std::size_t i = 0; i < m; ++i)
     if (!(diag_[i] > 0.0)) return false;
-  L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, threads);
+  L.blocks = std::clamp<std::size_t>(m / options_.rows_per_block, 1, std::min(threads, kMaxBlocks));
   L.inv_l1_diag.resize(static_cast<Eigen::Index>(m));
   for_blocks(m, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
@@ -341,17 +342,30 @@ double AmgPreconditioner::operator_complexity() const {
   return total / static_cast<double>(levels_[0].A.nonzeros());
 }
 
-void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
+// One l1 hybrid Gauss-Seidel sweep. Columns in another block read `old`, the values before the
+// sweep, so blocks never race. from_zero: x starts at zero (the first sweep of a level), so the other
+// blocks' columns contribute nothing and nothing needs copying. Otherwise the caller has set L.old
+// (when blocks > 1): the prolongation writes it beside x, in the same pass. rz: when set, each
+// block adds up b_i x_i over its rows after its sweep (the r.z that CG needs next), in block order.
+void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep,
+                               double* rz) const {
   const CsrView& A = L.A;
-  // Columns in another block read the values before the sweep, so blocks never race.
-  if (L.blocks > 1) L.old = x;
+  const bool forward = sweep != Sweep::backward;
+  const bool from_zero = sweep == Sweep::forward_from_zero;
   const double* old = L.blocks > 1 ? L.old.data() : x.data();
-  for_blocks(A.rows, L.blocks, [&](std::size_t, std::size_t begin, std::size_t end) {
+  std::array<double, kMaxBlocks> partial{};
+  for_blocks(A.rows, L.blocks, [&](std::size_t blk, std::size_t begin, std::size_t end) {
+    if (from_zero)
+      for (std::size_t i = begin; i < end; ++i) x[static_cast<Eigen::Index>(i)] = 0.0;
     auto relax = [&](std::size_t i) {
       double s = b[static_cast<Eigen::Index>(i)];
       for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
         const std::size_t j = static_cast<std::size_t>(A.col[k]);
-        s -= A.val[k] * ((j >= begin && j < end) ? x[static_cast<Eigen::Index>(j)] : old[j]);
+        if (j >= begin && j < end) {
+          s -= A.val[k] * x[static_cast<Eigen::Index>(j)];
+        } else if (!from_zero) {
+          s -= A.val[k] * old[j];
+        }
       }
       x[static_cast<Eigen::Index>(i)] += s * L.inv_l1_diag[static_cast<Eigen::Index>(i)];
     };
@@ -360,30 +374,61 @@ void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::
     } else {
       for (std::size_t i = end; i-- > begin;) relax(i);
     }
+    if (rz) {
+      double sum = 0.0;
+      for (std::size_t i = begin; i < end; ++i) sum += b[static_cast<Eigen::Index>(i)] * x[static_cast<Eigen::Index>(i)];
+      partial[blk] = sum;
+    }
   });
+  if (rz) {
+    double total = 0.0;
+    for (std::size_t blk = 0; blk < L.blocks; ++blk) total += partial[blk];
+    *rz = total;
+  }
 }
 
-void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, double* rz) const {
   const Level& L = levels_[level];
   const std::size_t m = L.A.rows;
   if (level + 1 == used_) {
     x = coarse_.solve(b);
+    if (rz) *rz = b.dot(x);  // the coarsest level is small: one serial sum
     return;
   }
-  x.setZero(static_cast<Eigen::Index>(m));
-  for (int s = 0; s < options_.sweeps; ++s) smooth(L, b, x, true);
+  x.resize(static_cast<Eigen::Index>(m));
+  if (L.blocks > 1) L.old.resize(static_cast<Eigen::Index>(m));
+  for (int s = 0; s < options_.sweeps; ++s) {
+    if (s > 0 && L.blocks > 1) for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; });
+    smooth(L, b, x, s == 0 ? Sweep::forward_from_zero : Sweep::forward, nullptr);
+  }
   L.r.resize(static_cast<Eigen::Index>(m));
   for_rows(m, [&](std::size_t i) { L.r[static_cast<Eigen::Index>(i)] = b[static_cast<Eigen::Index>(i)] - row_times(L.A, i, x); });
   const Level& C = levels_[level + 1];
   const CsrView R = view_of(L.R), P = view_of(L.P);
   C.b.resize(static_cast<Eigen::Index>(C.A.rows));
   for_rows(C.A.rows, [&](std::size_t i) { C.b[static_cast<Eigen::Index>(i)] = row_times(R, i, L.r); });
-  cycle(level + 1, C.b, C.x);
-  for_rows(m, [&](std::size_t i) { x[static_cast<Eigen::Index>(i)] += row_times(P, i, C.x); });
-  for (int s = 0; s < options_.sweeps; ++s) smooth(L, b, x, false);
+  cycle(level + 1, C.b, C.x, nullptr);
+  // The correction, and the values the first backward sweep reads across blocks, in one pass.
+  if (L.blocks > 1) {
+    for_rows(m, [&](std::size_t i) {
+      const Eigen::Index k = static_cast<Eigen::Index>(i);
+      x[k] += row_times(P, i, C.x);
+      L.old[k] = x[k];
+    });
+  } else {
+    for_rows(m, [&](std::size_t i) { x[static_cast<Eigen::Index>(i)] += row_times(P, i, C.x); });
+  }
+  for (int s = 0; s < options_.sweeps; ++s) {
+    if (s > 0 && L.blocks > 1) for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; });
+    smooth(L, b, x, Sweep::backward, s + 1 == options_.sweeps ? rz : nullptr);
+  }
 }
 
-void AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const { cycle(0, r, z); }
+double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  double rz = 0.0;
+  cycle(0, r, z, &rz);
+  return rz;
+}
 
 CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
                              int max_iterations, const AmgPreconditioner* preconditioner, CgWorkspace& w) {
@@ -413,12 +458,13 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
       w.inv_diag[static_cast<Eigen::Index>(i)] = d != 0.0 ? 1.0 / d : 1.0;
     });
   }
-  auto precondition = [&] {
-    if (preconditioner) {
-      preconditioner->apply(w.r, w.z);
-    } else {
-      for_rows(n, [&](std::size_t i) { w.z[static_cast<Eigen::Index>(i)] = w.r[static_cast<Eigen::Index>(i)] * w.inv_diag[static_cast<Eigen::Index>(i)]; });
-    }
+  // z = M^-1 r; returns r.z (the V-cycle sums it in its last sweep, saving a pass over both).
+  auto precondition = [&]() -> double {
+    if (preconditioner) return preconditioner->apply(w.r, w.z);
+    return blocked_sum([&](Eigen::Index i) {
+      w.z[i] = w.r[i] * w.inv_diag[i];
+      return w.r[i] * w.z[i];
+    });
   };
 
   const double b_norm2 = blocked_sum([&](Eigen::Index i) { return b[i] * b[i]; });
@@ -437,9 +483,8 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
     summary.converged = true;
     return summary;
   }
-  precondition();
+  double rz = precondition();
   w.p = w.z;
-  double rz = blocked_sum([&](Eigen::Index i) { return w.r[i] * w.z[i]; });
   for (int it = 1; it <= max_iterations; ++it) {
     const double pq = blocked_sum([&](Eigen::Index i) {
       w.q[i] = row_times(A, i, w.p);
@@ -457,8 +502,7 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
       summary.converged = true;
       break;
     }
-    precondition();
-    const double rz_new = blocked_sum([&](Eigen::Index i) { return w.r[i] * w.z[i]; });
+    const double rz_new = precondition();
     const double beta = rz_new / rz;
     rz = rz_new;
     for_rows(n, [&](std::size_t i) {

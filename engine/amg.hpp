@@ -78,8 +78,9 @@ class AmgPreconditioner {
   // or nothing was built. Returns as build() does. The caller rebuilds when the iterations show
   // the hierarchy has drifted from the matrix (ppe.cpp).
   bool refresh(const SparseRows& A);
-  // z = M^-1 r: one symmetric V-cycle. z is resized.
-  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+  // z = M^-1 r: one symmetric V-cycle. z is resized. Returns r.z, summed in the cycle's last pass
+  // (in a fixed block order: the same thread count gives the same bits).
+  double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
   int levels() const { return static_cast<int>(used_); }
   std::size_t rows(int level) const { return levels_[static_cast<std::size_t>(level)].A.rows; }
@@ -97,8 +98,9 @@ class AmgPreconditioner {
   };
   bool setup_smoother(Level& L, std::size_t threads);  // false: a non-positive diagonal
   bool factor_coarsest();
-  void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
-  void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  enum class Sweep { forward_from_zero, forward, backward };
+  void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, double* rz) const;
+  void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, double* rz) const;
   void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C);
 
   AmgOptions options_;
