@@ -2,6 +2,7 @@
 #include "engine/amg.hpp"
 
 #include "core/parallel.hpp"
+#include "core/storage.hpp"
 
 #include <algorithm>
 #include <array>
@@ -67,8 +68,8 @@ void transpose(const CsrMatrix& M, CsrMatrix& T) {
   T.start.assign(M.cols + 1, 0);
   for (int c : M.col) ++T.start[static_cast<std::size_t>(c) + 1];
   for (std::size_t r = 0; r < M.cols; ++r) T.start[r + 1] += T.start[r];
-  T.col.resize(M.col.size());
-  T.val.resize(M.val.size());
+  resize_for_overwrite(T.col, M.col.size());
+  resize_for_overwrite(T.val, M.val.size());
   std::vector<int>& next = T.start;  // fill by advancing each row's start, then shift back
   for (std::size_t i = 0; i < M.rows; ++i)
     for (int k = M.start[i]; k < M.start[i + 1]; ++k) {
@@ -116,13 +117,14 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         if (static_cast<std::size_t>(A.col[k]) != i) top = std::max(top, std::abs(A.val[k]));
       row_max_[i] = top;
     });
-    // Row i's strong entries sit at [A.start[i], strong_end_[i]) of strong_ (a subset of its row).
-    strong_.resize(A.nonzeros());
-    strong_value_.resize(A.nonzeros());
+    // Row i's strong entries sit at [A.start[i], strong_end_[i]) of strong_ (a subset of its row),
+    // each as its position in A (A.col and A.val give its column and value: no copy of either).
+    resize_for_overwrite(strong_, A.nonzeros());
     strong_end_.resize(m);
     filtered_diag_.resize(m);
     row_lambda_.resize(m);
     const double theta = options_.strength_threshold;
+    auto strong_col = [&](int k) { return static_cast<std::size_t>(A.col[strong_[static_cast<std::size_t>(k)]]); };
     for_rows(m, [&](std::size_t i) {
       double d = diag_[i], off = 0.0;
       int at = A.start[i];
@@ -130,8 +132,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         const std::size_t j = static_cast<std::size_t>(A.col[k]);
         if (j == i) continue;
         if (std::abs(A.val[k]) >= theta * std::sqrt(row_max_[i] * row_max_[j])) {
-          strong_[static_cast<std::size_t>(at)] = A.col[k];
-          strong_value_[static_cast<std::size_t>(at)] = A.val[k];
+          strong_[static_cast<std::size_t>(at)] = k;
           ++at;
           off += std::abs(A.val[k]);
         } else {
@@ -153,17 +154,17 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       bool free = true;
-      for (int k = A.start[i]; k < strong_end_[i] && free; ++k) free = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] < 0;
+      for (int k = A.start[i]; k < strong_end_[i] && free; ++k) free = aggregate_[strong_col(k)] < 0;
       if (!free) continue;
       aggregate_[i] = count;
-      for (int k = A.start[i]; k < strong_end_[i]; ++k) aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])] = count;
+      for (int k = A.start[i]; k < strong_end_[i]; ++k) aggregate_[strong_col(k)] = count;
       ++count;
     }
     first_pass_ = aggregate_;
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       for (int k = A.start[i]; k < strong_end_[i]; ++k) {
-        const int a = first_pass_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
+        const int a = first_pass_[strong_col(k)];
         if (a >= 0) {
           aggregate_[i] = a;
           break;
@@ -174,7 +175,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
       if (aggregate_[i] >= 0) continue;
       aggregate_[i] = count;
       for (int k = A.start[i]; k < strong_end_[i]; ++k) {
-        int& a = aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])];
+        int& a = aggregate_[strong_col(k)];
         if (a < 0) a = count;
       }
       ++count;
@@ -200,16 +201,19 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
       };
       add(aggregate_[i], 1.0 - omega);  // (1 - omega d_F / d_F) on the own aggregate
       for (int k = A.start[i]; k < strong_end_[i]; ++k)
-        add(aggregate_[static_cast<std::size_t>(strong_[static_cast<std::size_t>(k)])],
-            -omega * strong_value_[static_cast<std::size_t>(k)] / filtered_diag_[i]);
+        add(aggregate_[strong_col(k)], -omega * A.val[strong_[static_cast<std::size_t>(k)]] / filtered_diag_[i]);
       return n;
     };
-    // Pass 1 writes each row into the slots of its A row (strong entries are a subset, plus the
-    // own aggregate in the diagonal's slot), pass 2 compacts.
-    P.col.resize(A.nonzeros() + m);
-    P.val.resize(A.nonzeros() + m);
+    // Pass 1 writes each row into room for its bound (1 + its strong count: the own aggregate and
+    // one per strong neighbour), pass 2 compacts. Room by the bound, not by A's row: in 3D about 7
+    // of A's 33 entries per row, which is most of this build's memory (docs/validation.md).
+    row_room_.resize(m + 1);
+    row_room_[0] = 0;
+    for (std::size_t i = 0; i < m; ++i) row_room_[i + 1] = row_room_[i] + 1 + (strong_end_[i] - A.start[i]);
+    resize_for_overwrite(P.col, static_cast<std::size_t>(row_room_[m]));
+    resize_for_overwrite(P.val, static_cast<std::size_t>(row_room_[m]));
     for_rows(m, [&](std::size_t i) {
-      const std::size_t slot = static_cast<std::size_t>(A.start[i]) + i;
+      const std::size_t slot = static_cast<std::size_t>(row_room_[i]);
       P.start[i + 1] = prolongator_row(i, P.col.data() + slot, P.val.data() + slot);
     });
     P.start[0] = 0;
@@ -218,9 +222,9 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
       row_slot_[i] = P.start[i + 1];
       P.start[i + 1] = P.start[i] + row_slot_[i];
     }
-    // Compaction moves entries only towards the front (P.start[i] <= A.start[i] + i): serial.
+    // Compaction moves entries only towards the front (P.start[i] <= row_room_[i]): serial.
     for (std::size_t i = 0; i < m; ++i) {
-      const std::size_t from = static_cast<std::size_t>(A.start[i]) + i, to = static_cast<std::size_t>(P.start[i]);
+      const std::size_t from = static_cast<std::size_t>(row_room_[i]), to = static_cast<std::size_t>(P.start[i]);
       for (int e = 0; e < row_slot_[i]; ++e) {
         P.col[to + static_cast<std::size_t>(e)] = P.col[from + static_cast<std::size_t>(e)];
         P.val[to + static_cast<std::size_t>(e)] = P.val[from + static_cast<std::size_t>(e)];
@@ -229,8 +233,8 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     P.col.resize(static_cast<std::size_t>(P.start[m]));
     P.val.resize(static_cast<std::size_t>(P.start[m]));
     transpose(P, L.R);
-    multiply(A, view_of(P), L.AP);
-    const CsrView R = view_of(L.R), AP = view_of(L.AP);
+    multiply(A, view_of(P), ap_);
+    const CsrView R = view_of(L.R), AP = view_of(ap_);
     Level& C = next_level();
     multiply(R, AP, C.owned);
     C.A = view_of(C.owned);
@@ -330,8 +334,8 @@ void AmgPreconditioner::multiply(const CsrView& X, const CsrView& Y, CsrMatrix& 
   for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, false); });
   C.start[0] = 0;
   for (std::size_t i = 0; i < X.rows; ++i) C.start[i + 1] += C.start[i];
-  C.col.resize(static_cast<std::size_t>(C.start[X.rows]));
-  C.val.resize(static_cast<std::size_t>(C.start[X.rows]));
+  resize_for_overwrite(C.col, static_cast<std::size_t>(C.start[X.rows]));
+  resize_for_overwrite(C.val, static_cast<std::size_t>(C.start[X.rows]));
   for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, true); });
 }
 

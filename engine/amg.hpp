@@ -91,7 +91,7 @@ class AmgPreconditioner {
   struct Level {
     CsrView A;             // this level's operator (level 0: the caller's matrix)
     CsrMatrix owned;       // storage of A below level 0
-    CsrMatrix P, R, AP;    // prolongation from the next level (rows: this level), P^T, and A P
+    CsrMatrix P, R;        // prolongation from the next level (rows: this level), and P^T
     Eigen::VectorXd inv_l1_diag;  // 1 / (a_ii + sum over other blocks' columns |a_ij|)
     std::size_t blocks = 1;
     mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level
@@ -108,10 +108,11 @@ class AmgPreconditioner {
   std::size_t used_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
-  std::vector<int> aggregate_, first_pass_, strong_end_, strong_, row_slot_;
+  std::vector<int> aggregate_, first_pass_, strong_end_, strong_, row_slot_, row_room_;
   std::vector<std::vector<int>> markers_;  // one column marker per row block
-  std::vector<double> diag_, row_max_, filtered_diag_, strong_value_, row_lambda_;
+  std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
+  CsrMatrix ap_;  // A P of the level being coarsened: only R (A P) is kept, so one for all levels
 };
 
 struct CgSummary {

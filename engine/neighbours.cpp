@@ -41,36 +41,7 @@ void CellGrid<D>::build(const std::vector<Vec<D>>& positions) {
   for (std::size_t i = 0; i < n; ++i) sorted[fill[particle_cell[i]]++] = static_cast<int>(i);
 }
 
-template <int D>
-void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
-                          NeighbourList& list) {
-  const std::size_t n = positions.size();
-  const double r2 = radius * radius;
-  list.offsets.resize(n + 1);
-  // Every neighbour of i in a fixed order (CellGrid::for_each_near).
-  auto visit = [&](std::size_t i, auto&& f) {
-    const Vec<D>& p = positions[i];
-    grid.for_each_near(p, [&](int j) {
-      if (static_cast<std::size_t>(j) != i && (positions[j] - p).squaredNorm() < r2) f(j);
-    });
-  };
-  parallel_for(n, [&](std::size_t i) {
-    int k = 0;
-    visit(i, [&](int) { ++k; });
-    list.offsets[i + 1] = k;
-  });
-  list.offsets[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] += list.offsets[i];
-  list.index.resize(static_cast<std::size_t>(list.offsets[n]));
-  parallel_for(n, [&](std::size_t i) {
-    int k = list.offsets[i];
-    visit(i, [&](int j) { list.index[static_cast<std::size_t>(k++)] = j; });
-  });
-}
-
 template struct CellGrid<2>;
 template struct CellGrid<3>;
-template void build_neighbour_list<2>(const CellGrid<2>&, const std::vector<Vec<2>>&, double, NeighbourList&);
-template void build_neighbour_list<3>(const CellGrid<3>&, const std::vector<Vec<3>>&, double, NeighbourList&);
 
 }  // namespace slosh::engine

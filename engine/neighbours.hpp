@@ -3,6 +3,8 @@
 // The list holds every pair closer than list_radius = re + skin when it was built; operators take
 // distances at the current positions and cut at re, which is exact while no particle has moved
 // more than skin/2 since the build (Verlet's argument). The simulation checks that bound.
+#include "core/parallel.hpp"
+#include "core/storage.hpp"
 #include "engine/types.hpp"
 
 #include <algorithm>
@@ -50,10 +52,43 @@ struct NeighbourList {
   int end(std::size_t i) const { return offsets[i + 1]; }
 };
 
-// Builds the list of all j != i with |r_j - r_i| < radius, in a fixed order (by cell, then by
-// index), so that sums over neighbours are repeatable.
+// Builds the list of all j != i with |r_j - r_i| < radius and keep(i, j), in a fixed order (by
+// cell, then by index), so that sums over neighbours are repeatable. keep filters pairs while the
+// list is built (a count pass, then a fill pass), so that no second copy of the list is needed:
+// walls.hpp's pairs_across_walls drops the pairs a wall separates this way. keep must be symmetric
+// for the list to stay so.
+template <int D, class Keep>
+void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
+                          NeighbourList& list, Keep&& keep) {
+  const std::size_t n = positions.size();
+  const double r2 = radius * radius;
+  list.offsets.resize(n + 1);
+  // Every neighbour of i in a fixed order (CellGrid::for_each_near).
+  auto visit = [&](std::size_t i, auto&& f) {
+    const Vec<D>& p = positions[i];
+    grid.for_each_near(p, [&](int j) {
+      if (static_cast<std::size_t>(j) != i && (positions[j] - p).squaredNorm() < r2 && keep(i, static_cast<std::size_t>(j))) f(j);
+    });
+  };
+  parallel_for(n, [&](std::size_t i) {
+    int k = 0;
+    visit(i, [&](int) { ++k; });
+    list.offsets[i + 1] = k;
+  });
+  list.offsets[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] += list.offsets[i];
+  resize_for_overwrite(list.index, static_cast<std::size_t>(list.offsets[n]));
+  parallel_for(n, [&](std::size_t i) {
+    int k = list.offsets[i];
+    visit(i, [&](int j) { list.index[static_cast<std::size_t>(k++)] = j; });
+  });
+}
+
+// Every pair within radius.
 template <int D>
 void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
-                          NeighbourList& list);
+                          NeighbourList& list) {
+  build_neighbour_list(grid, positions, radius, list, [](std::size_t, std::size_t) { return true; });
+}
 
 }  // namespace slosh::engine

@@ -6,6 +6,7 @@
 #include "engine/ppe.hpp"
 
 #include "core/parallel.hpp"
+#include "core/storage.hpp"
 #include "core/timer.hpp"
 #include "engine/operators.hpp"
 
@@ -119,6 +120,13 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   });
   for (std::size_t r = 0; r < m; ++r) lengths[r + 1] += lengths[r];
   A_.makeCompressed();
+  // The rows are about to be rewritten whole: free the old storage before allocating more
+  // (core/storage.hpp says why), with the same headroom.
+  if (A_.data().allocatedSize() < lengths[m]) {
+    A_.data().clear();
+    A_.data().squeeze();
+    A_.data().reserve(static_cast<Eigen::Index>(with_headroom(static_cast<std::size_t>(lengths[m]))));
+  }
   A_.resizeNonZeros(lengths[m]);
   std::copy(lengths.begin(), lengths.end(), A_.outerIndexPtr());
   parallel_for(m, [&](std::size_t row) {

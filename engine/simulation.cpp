@@ -48,8 +48,9 @@ template <int D>
 void Simulation<D>::build_neighbours() {
   ScopedTimer t(times_.neighbours);
   grid_.build(particles_.position);
-  build_neighbour_list(grid_, particles_.position, model_.list_radius, list_);
-  remove_pairs_across_walls(particles_.position, contacts_, list_, list_scratch_);
+  const std::vector<Vec<D>>& pos = particles_.position;
+  build_neighbour_list(grid_, pos, model_.list_radius, list_,
+                       [&](std::size_t i, std::size_t j) { return !separated_by_wall(pos, contacts_, i, j); });
   list_positions_ = particles_.position;
 }
 

@@ -92,7 +92,6 @@ class Simulation {
   std::vector<Mat<D>> C_;
   std::vector<double> divergence_;
   std::vector<int> count_;
-  std::vector<int> list_scratch_;
   std::vector<std::uint64_t> sort_key_;
   std::vector<std::uint32_t> order_, scratch_u32_;
   std::vector<Vec<D>> scratch_vec_;

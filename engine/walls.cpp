@@ -386,49 +386,6 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
 }
 
 template <int D>
-std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, const WallContacts<D>& contacts,
-                                      NeighbourList& list, std::vector<int>& scratch) {
-  const std::size_t n = positions.size();
-  auto behind = [&](std::size_t a, std::size_t b) {  // b behind one of a's walls
-    for (int c = 0; c < contacts.count[a]; ++c) {
-      const WallContact<D>& ct = contacts.contact[a][c];
-      if ((positions[b] - positions[a]).dot(ct.normal) > ct.distance) return true;
-    }
-    return false;
-  };
-  const bool any = parallel_reduce(n, false, [&](std::size_t i) { return contacts.count[i] > 0; },
-                                   [](bool a, bool b) { return a || b; });
-  if (!any) return 0;
-  // scratch holds the filtered indices, then the old offsets after them (no allocation once grown).
-  scratch.resize(list.index.size() + n + 1);
-  std::vector<int>& kept = list.offsets;  // kept counts first, offsets after the prefix sum
-  int* old_offsets = scratch.data() + list.index.size();
-  std::copy(list.offsets.begin(), list.offsets.end(), old_offsets);
-  parallel_for(n, [&](std::size_t i) {
-    int w = old_offsets[i];
-    for (int s = old_offsets[i]; s < old_offsets[i + 1]; ++s) {
-      const int j = list.index[s];
-      if (behind(i, static_cast<std::size_t>(j)) || behind(static_cast<std::size_t>(j), i)) continue;
-      scratch[static_cast<std::size_t>(w++)] = j;
-    }
-    kept[i + 1] = w - old_offsets[i];
-  });
-  kept[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) kept[i + 1] += kept[i];
-  const std::size_t removed = list.index.size() - static_cast<std::size_t>(kept[n]);
-  if (removed == 0) {
-    std::copy(old_offsets, old_offsets + n + 1, list.offsets.begin());
-    return 0;
-  }
-  parallel_for(n, [&](std::size_t i) {
-    std::copy(scratch.begin() + old_offsets[i], scratch.begin() + old_offsets[i] + (kept[i + 1] - kept[i]),
-              list.index.begin() + kept[i]);
-  });
-  list.index.resize(static_cast<std::size_t>(kept[n]));
-  return removed;
-}
-
-template <int D>
 Mat<D> stamp_frame(const Vec<D>& n) {
   Mat<D> R;
   if constexpr (D == 2) {
@@ -733,8 +690,6 @@ template GuardStats stop_crossings<2>(const WallSet<2>&, const Model<2>&, const 
 template GuardStats stop_crossings<3>(const WallSet<3>&, const Model<3>&, const WallContacts<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&);
 template GuardStats keep_clearance<2>(const WallSet<2>&, const Model<2>&, const std::vector<Vec<2>>&, std::vector<Vec<2>>&, std::vector<Vec<2>>&, WallContacts<2>&);
 template GuardStats keep_clearance<3>(const WallSet<3>&, const Model<3>&, const std::vector<Vec<3>>&, std::vector<Vec<3>>&, std::vector<Vec<3>>&, WallContacts<3>&);
-template std::size_t remove_pairs_across_walls<2>(const std::vector<Vec<2>>&, const WallContacts<2>&, NeighbourList&, std::vector<int>&);
-template std::size_t remove_pairs_across_walls<3>(const std::vector<Vec<3>>&, const WallContacts<3>&, NeighbourList&, std::vector<int>&);
 template Mat<2> reflection_matrix<2>(const Vec<2>&);
 template Mat<3> reflection_matrix<3>(const Vec<3>&);
 template Mat<2> stamp_frame<2>(const Vec<2>&);

@@ -119,13 +119,22 @@ template <int D>
 WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, const std::vector<Vec<D>>& positions,
                                WallContacts<D>& contacts, const std::vector<std::uint8_t>* only = nullptr);
 
-// Removes from the list every pair (i, j) that a wall separates: j lies behind one of i's contact
-// planes or i behind one of j's. The list stays symmetric. Without walls in reach (closed tanks,
-// fluid on one side only) nothing is removed; with a thin baffle, the fluid on its two sides stops
-// seeing through it. scratch holds the filtered indices between the passes. Returns pairs removed.
+// True when a wall separates particles a and b: b lies behind one of a's contact planes or a
+// behind one of b's. The neighbour list leaves such pairs out (build_neighbour_list's keep, which
+// is symmetric so the list stays so): with a thin baffle, the fluid on its two sides stops seeing
+// through it. Without walls in reach (closed tanks, fluid on one side only) nothing is left out.
 template <int D>
-std::size_t remove_pairs_across_walls(const std::vector<Vec<D>>& positions, const WallContacts<D>& contacts,
-                                      NeighbourList& list, std::vector<int>& scratch);
+bool separated_by_wall(const std::vector<Vec<D>>& positions, const WallContacts<D>& contacts, std::size_t a,
+                       std::size_t b) {
+  auto behind = [&](std::size_t from, std::size_t other) {
+    for (int c = 0; c < contacts.count[from]; ++c) {
+      const WallContact<D>& ct = contacts.contact[from][static_cast<std::size_t>(c)];
+      if ((positions[other] - positions[from]).dot(ct.normal) > ct.distance) return true;
+    }
+    return false;
+  };
+  return behind(a, b) || behind(b, a);
+}
 
 struct GuardStats {
   std::size_t crossings_stopped = 0;  // moves that would have crossed a wall

@@ -1,0 +1,34 @@
+#pragma once
+// Sizing of the large arrays a step rewrites whole: the neighbour list, the PPE matrix, the
+// multigrid levels' rows.
+//
+// Why: such an array's length changes a little from step to step (a few more pairs, a few more
+// non-zeros). std::vector::resize then allocates a block of twice the old length and copies into it
+// while the old block is held, and that moment sets the run's peak memory. Measured with heaptrack
+// on the 3D tank (48,000 particles, l0 = 0.01 m): the PPE matrix alone stood at twice its size at
+// the peak.
+#include <cstddef>
+#include <vector>
+
+namespace slosh {
+
+// Room kept when such an array has to grow: its length drifts by a fraction of a percent per step,
+// so 5 % spare makes growing rare, for 5 % of the array's size.
+inline constexpr double kGrowthHeadroom = 0.05;
+
+inline std::size_t with_headroom(std::size_t n) {
+  return n + static_cast<std::size_t>(kGrowthHeadroom * static_cast<double>(n));
+}
+
+// Resizes v to n elements whose values the caller is about to overwrite. When v must grow, its old
+// storage is freed before the new is allocated, so the two never coexist.
+template <class T>
+void resize_for_overwrite(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) {
+    std::vector<T>().swap(v);
+    v.reserve(with_headroom(n));
+  }
+  v.resize(n);
+}
+
+}  // namespace slosh
