@@ -11,6 +11,7 @@ add_executable(slosh_tests
   engine/motion_test.cpp
   engine/tank_probes_test.cpp
   engine/amg_test.cpp
+  core/parallel_test.cpp
   geometry/closest_point_test.cpp
   geometry/mesh_check_test.cpp
   geometry/winding_number_test.cpp
