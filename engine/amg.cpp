@@ -12,8 +12,8 @@ namespace slosh::engine {
 namespace {
 
 // Levels or vectors smaller than this run serially: waking the second thread (passive waiting)
-// costs more than the loop.
-constexpr std::size_t kParallelRows = 4096;
+// costs more than the loop (the same bound as AmgOptions::rows_per_block, for the same reason).
+constexpr std::size_t kParallelRows = 2048;
 // Aggregates per row above which coarsening has stalled (few strong connections left): another
 // level would cost nearly as much as this one and reduce nothing.
 constexpr double kStallRatio = 0.9;

@@ -41,9 +41,12 @@ struct AmgOptions {
   // minimises the energy of the smoothed basis for the model Laplacian (Vanek et al.).
   double prolongator_weight = 4.0 / 3.0;
   int sweeps = 1;  // Gauss-Seidel sweeps before and after the coarse correction
-  // Rows per Gauss-Seidel block below which a level runs in one block (parallel start-up would cost
-  // more than the sweep).
-  std::size_t rows_per_block = 4096;
+  // Rows per Gauss-Seidel block below which a level runs in one block (parallel start-up, about
+  // 35 us on this machine's VM with passive waiting, would cost more than the sweep). At 4096 the
+  // 2.5 mm tank's second level (about 7,700 rows) swept in one serial block, 4 % of the step's
+  // samples on one thread alone; at 2048 it splits, and a CG iteration on the 40k benchmark took
+  // about 5 % less (1.82 -> 1.74 ms, 2 threads, medians of 5, alternating).
+  std::size_t rows_per_block = 2048;
 };
 
 // Compressed sparse rows owned by a level (capacity kept between builds: a rebuild allocates
