@@ -5,6 +5,8 @@
              a fixed number of steps, at 1 and 2 threads: microseconds per particle-step (median of
              --repeat runs, the two thread counts alternating so both see the same machine), the
              2-thread speed-up as the ratio of the medians, and the phase split of the 2-thread run.
+             --pinned N adds one-thread runs held on each of CPUs 0..N-1 (taskset), in the same
+             rounds: the cores of a shared or virtual machine need not run at one speed.
   growth     the same tank at l0 = 5, 2.5 and 1.25 mm (9,600 / 38,400 / 153,600 particles), same
              number of steps, 2 threads, --repeat runs per size (sizes alternating, medians): us per
              particle-step and PPE iterations against the smallest; the growth of each from 10k to
@@ -15,13 +17,14 @@
              artificial viscosity, collision) and all three off, 2 threads, the variants alternating:
              us per particle-step against the run with every term on ("a scene pays only for what
              it turns on").
-  memory     the 3D tank (scenarios/hydrostatic-90-3d.toml) at l0 = 0.01 m, a few steps, under
-             /usr/bin/time -v: peak resident memory per particle.
+  memory     the 3D tank (scenarios/hydrostatic-90-3d.toml) at l0 = 0.0125, 0.01 and 0.008 m, a few
+             steps, under /usr/bin/time -v: peak resident memory per particle at 0.01 m, and the
+             slope over the three sizes (bytes per further particle).
 Each run starts from the scene's initial state: the steps measured are the first ones of a tank at
 rest with hydrostatic initial pressure (the PPE's warm start is good; a sloshing tank needs a few
 more iterations). Writes DIR/speed-figures.json and DIR/speed-figures.md.
 
-Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--only per-step,growth,glass,terms,memory]
+Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--pinned N] [--only per-step,growth,glass,terms,memory]
 Runs under /usr/bin/python3; exports OMP_WAIT_POLICY=passive unless set.
 """
 import argparse
@@ -39,10 +42,12 @@ DT_PER_L0 = 0.2 / (2 * 9.81 * 0.4) ** 0.5  # s per m of l0
 WALL_PHASES = ("wall_queries", "wall_terms", "guard")
 
 
-def run(args, scene, out, sets, threads, timed=False):
+def run(args, scene, out, sets, threads, timed=False, cpu=None):
     cmd = [args.slosh, "run", os.path.join(ROOT, "scenarios", scene), "--out", out, "-q", "--threads", str(threads)]
     for s in sets:
         cmd += ["--set", s]
+    if cpu is not None:
+        cmd = ["taskset", "-c", str(cpu)] + cmd
     if timed:
         cmd = ["/usr/bin/time", "-v"] + cmd
     res = subprocess.run(cmd, capture_output=True, text=True)
@@ -74,6 +79,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--steps", type=int, default=150)
     ap.add_argument("--only", default="per-step,growth,glass,terms,memory")
+    ap.add_argument("--pinned", type=int, default=0, metavar="N",
+                    help="per-step: also run one thread held on each of CPUs 0..N-1 (taskset)")
     args = ap.parse_args()
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
@@ -83,12 +90,18 @@ def main():
 
     if "per-step" in only:
         us = {1: [], 2: []}
+        pinned = {c: [] for c in range(args.pinned)}
         last = {}
         for r in range(args.repeat):
             for t in (1, 2):
                 s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t{t}-{r}"), tank_sets(0.0025, args.steps), t)
                 us[t].append(s["us_per_particle_step"])
                 last[t] = s
+            # One thread held on each CPU in turn (taskset): on a shared or virtual machine the cores
+            # do not run at one speed, and an unpinned one-thread run lands on either.
+            for c in pinned:
+                s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t1-cpu{c}-{r}"), tank_sets(0.0025, args.steps), 1, cpu=c)
+                pinned[c].append(s["us_per_particle_step"])
         med = {t: statistics.median(v) for t, v in us.items()}
         fig["per_step"] = {"particles": last[2]["particles"], "steps": last[2]["steps"], "us_1_thread": us[1], "us_2_threads": us[2],
                            "median_us_1_thread": med[1], "median_us_2_threads": med[2], "speedup": med[1] / med[2],
@@ -98,7 +111,14 @@ def main():
                "| threads | us/particle-step (median) | runs |", "|---|---|---|",
                f"| 1 | {med[1]:.3f} | {', '.join(f'{x:.3f}' for x in us[1])} |",
                f"| 2 | {med[2]:.3f} | {', '.join(f'{x:.3f}' for x in us[2])} |", "",
-               f"Two threads against one: {med[1] / med[2]:.2f}x. PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", "",
+               f"Two threads against one: {med[1] / med[2]:.2f}x. PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", ""]
+        if pinned:
+            fig["per_step"]["pinned_1_thread"] = {str(c): v for c, v in pinned.items()}
+            md += ["| one thread held on | us/particle-step (median) | two threads against it | runs |", "|---|---|---|---|"]
+            md += [f"| cpu {c} | {statistics.median(v):.3f} | {statistics.median(v) / med[2]:.2f}x | {', '.join(f'{x:.3f}' for x in v)} |"
+                   for c, v in pinned.items()]
+            md += [""]
+        md += [
                "Split (2 threads): " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in sorted(split(last[2]).items(), key=lambda kv: -kv[1])), ""]
 
     if "growth" in only:
@@ -183,12 +203,25 @@ def main():
         md.append("")
 
     if "memory" in only:
-        s = run(args, "hydrostatic-90-3d.toml", os.path.join(args.out, "memory-3d"), ["simulation.l0=0.01", "simulation.end_time=0.005"], 2, timed=True)
-        per = s["max_rss_kb"] * 1024 / s["particles"] if s.get("max_rss_kb") else None
-        fig["memory"] = {"particles": s["particles"], "max_rss_kb": s["max_rss_kb"], "bytes_per_particle": per}
-        md += ["## Peak memory, 3D tank, l0 = 0.01 m", "",
-               f"{s['particles']} particles, peak resident {s['max_rss_kb'] / 1024:.1f} MiB: **{per:.0f} bytes per particle** "
-               "(the whole process: program, libraries and buffers).", ""]
+        # The whole process at one size, and the cost of each further particle: the slope of peak
+        # resident memory over three sizes (the program and its libraries, about 67 MB resident
+        # before a scene is read, are in the first figure and not in the slope).
+        sizes = {}
+        for l0 in (0.0125, 0.01, 0.008):
+            s = run(args, "hydrostatic-90-3d.toml", os.path.join(args.out, f"memory-3d-{l0}"), [f"simulation.l0={l0}", "simulation.end_time=0.005"], 2, timed=True)
+            sizes[l0] = (s["particles"], s["max_rss_kb"] * 1024)
+        n, rss = sizes[0.01]
+        per = rss / n
+        (n0, r0), (n1, r1) = sizes[0.0125], sizes[0.008]
+        marginal = (r1 - r0) / (n1 - n0)
+        fig["memory"] = {"particles": n, "max_rss_kb": rss / 1024, "bytes_per_particle": per,
+                         "sizes": {str(k): {"particles": v[0], "max_rss_bytes": v[1]} for k, v in sizes.items()},
+                         "marginal_bytes_per_particle": marginal}
+        md += ["## Peak memory, 3D tank", "",
+               "| l0 (m) | particles | peak resident (MiB) | bytes per particle |", "|---|---|---|---|"]
+        md += [f"| {k} | {v[0]} | {v[1] / 2**20:.1f} | {v[1] / v[0]:.0f} |" for k, v in sizes.items()]
+        md += ["", f"At l0 = 0.01 m: **{per:.0f} bytes per particle** (the whole process: program, libraries and buffers). "
+               f"Each further particle ({n0} -> {n1}): **{marginal:.0f} bytes**.", ""]
 
     with open(os.path.join(args.out, "speed-figures.json"), "w") as f:
         json.dump(fig, f, indent=2)
