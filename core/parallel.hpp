@@ -4,6 +4,7 @@
 // so a run with a fixed thread count is bit-for-bit repeatable.
 #include <omp.h>
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
@@ -34,11 +35,12 @@ void parallel_for(std::size_t n, F&& body) {
   for (long long i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
 }
 
-// The number of blocks a balanced block-wise loop over n items uses (at least one item each).
+// The number of blocks a balanced block-wise loop over n items uses: at least one item each, at
+// least one block, at most kMaxBlocks (the partial sums' fixed array).
 inline std::size_t balanced_blocks(std::size_t n) {
   const std::size_t threads = static_cast<std::size_t>(thread_count() > 0 ? thread_count() : 1);
-  const std::size_t blocks = threads == 1 ? 1 : threads * kBlocksPerThread;
-  return blocks < n ? (blocks < kMaxBlocks ? blocks : kMaxBlocks) : (n > 0 ? n : 1);
+  const std::size_t wanted = threads == 1 ? 1 : threads * kBlocksPerThread;
+  return std::min({wanted, std::max<std::size_t>(n, 1), kMaxBlocks});
 }
 
 // map(i) -> T, combine(T, T) -> T. Deterministic for a fixed thread count: partial results of

@@ -17,6 +17,7 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -69,7 +70,9 @@ struct CsrView {
 
 class AmgPreconditioner {
  public:
-  explicit AmgPreconditioner(AmgOptions options = {}) : options_(options) {}
+  // A V-cycle smooths at least once on the way down and once on the way up (its first sweep also
+  // starts x from zero and its last sums r.z): sweeps below 1 are read as 1.
+  explicit AmgPreconditioner(AmgOptions options = {}) : options_(options) { options_.sweeps = std::max(options_.sweeps, 1); }
 
   // Builds the hierarchy for A (symmetric positive definite, compressed rows, diagonal present).
   // A must stay alive and unchanged while apply() is used. Returns false when A cannot be

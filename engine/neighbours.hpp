@@ -55,8 +55,9 @@ struct NeighbourList {
 // Builds the list of all j != i with |r_j - r_i| < radius and keep(i, j), in a fixed order (by
 // cell, then by index), so that sums over neighbours are repeatable. keep filters pairs while the
 // list is built (a count pass, then a fill pass), so that no second copy of the list is needed:
-// walls.hpp's pairs_across_walls drops the pairs a wall separates this way. keep must be symmetric
-// for the list to stay so.
+// the simulation drops the pairs a wall separates this way (walls.hpp, separated_by_wall). keep
+// must be symmetric for the list to stay so, and pure: it is asked twice per pair, and the fill
+// pass writes exactly as many entries as the count pass found.
 template <int D, class Keep>
 void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
                           NeighbourList& list, Keep&& keep) {

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -37,9 +38,12 @@ TEST_CASE("parallel_reduce sums in fixed block order: exact, and bit-for-bit rep
       const std::uint64_t total = slosh::parallel_reduce(n, std::uint64_t{0}, [](std::size_t i) { return std::uint64_t{i}; },
                                                          [](std::uint64_t a, std::uint64_t b) { return a + b; });
       REQUIRE(total == static_cast<std::uint64_t>(n) * (n > 0 ? n - 1 : 0) / 2);
-      // Floating point: the same bits as a serial sum in the same blocks, whichever thread ran each.
+      // Floating point: the same bits as a serial sum in the same blocks, whichever thread ran each
+      // (repeated: a combine in the order blocks finish would differ now and then).
       auto term = [](std::size_t i) { return 1.0 / (1.0 + static_cast<double>(i)); };
       const double parallel = slosh::parallel_reduce(n, 0.0, term, [](double a, double b) { return a + b; });
+      for (int again = 0; again < 20; ++again)
+        REQUIRE(slosh::parallel_reduce(n, 0.0, term, [](double a, double b) { return a + b; }) == parallel);
       const std::size_t blocks = slosh::balanced_blocks(n);
       double serial = 0.0;
       for (std::size_t b = 0; b < blocks; ++b) {
@@ -53,16 +57,33 @@ TEST_CASE("parallel_reduce sums in fixed block order: exact, and bit-for-bit rep
   }
 }
 
+TEST_CASE("balanced_blocks stays within the partial sums' array at any thread count", "[parallel]") {
+  for (int threads : {1, 2, 31, 33, 64, 200}) {
+    Threads scope(threads);
+    for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{255}, std::size_t{257}, std::size_t{300},
+                          std::size_t{600}, std::size_t{1'000'000}}) {
+      const std::size_t blocks = slosh::balanced_blocks(n);
+      REQUIRE(blocks >= 1);
+      REQUIRE(blocks <= slosh::kMaxBlocks);
+      REQUIRE(blocks <= std::max<std::size_t>(n, 1));
+    }
+    const std::uint64_t total = slosh::parallel_reduce(300, std::uint64_t{0}, [](std::size_t i) { return std::uint64_t{i}; },
+                                                       [](std::uint64_t a, std::uint64_t b) { return a + b; });
+    REQUIRE(total == 300u * 299u / 2u);
+  }
+}
+
 TEST_CASE("resize_for_overwrite grows with headroom, then not again within it", "[parallel]") {
   std::vector<double> v(1000, 1.0);
   v.shrink_to_fit();
   slosh::resize_for_overwrite(v, 2000);
   REQUIRE(v.size() == 2000);
   REQUIRE(v.capacity() >= slosh::with_headroom(2000));
-  const double* storage = v.data();
+  const std::size_t room = v.capacity();
   slosh::resize_for_overwrite(v, slosh::with_headroom(2000));  // a drift within the headroom
-  REQUIRE(v.data() == storage);
+  REQUIRE(v.size() == slosh::with_headroom(2000));
+  REQUIRE(v.capacity() == room);
   slosh::resize_for_overwrite(v, 10);  // shrinking keeps the storage
   REQUIRE(v.size() == 10);
-  REQUIRE(v.data() == storage);
+  REQUIRE(v.capacity() == room);
 }

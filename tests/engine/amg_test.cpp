@@ -112,6 +112,34 @@ TEST_CASE("The V-cycle is a symmetric positive-definite operator", "[amg]") {
   CHECK(v.dot(Mv) > 0.0);
 }
 
+TEST_CASE("The V-cycle's returned r.z is the dot product of its input and output", "[amg]") {
+  // CG takes r.z from the V-cycle's last sweep instead of a pass of its own: it must be r.dot(z)
+  // (to round-off) with one or more sweeps, several smoother blocks, and a one-level hierarchy.
+  const SparseRows A = mps_laplacian(70);  // 4,900 rows
+  const Eigen::VectorXd r = random_vector(A.rows(), 3);
+  struct Variant {
+    const char* name;
+    AmgOptions options;
+  };
+  AmgOptions two_sweeps, many_blocks, one_level, no_sweeps;
+  two_sweeps.sweeps = 2;
+  many_blocks.rows_per_block = 256;  // as many blocks as threads, each a few hundred rows
+  one_level.max_levels = 1;          // the coarsest level is the fine one: a direct solve
+  no_sweeps.sweeps = 0;              // read as one sweep
+  for (const Variant& v : {Variant{"default", AmgOptions{}}, Variant{"two sweeps", two_sweeps},
+                           Variant{"small blocks", many_blocks}, Variant{"one level", one_level},
+                           Variant{"zero sweeps", no_sweeps}}) {
+    INFO(v.name);
+    AmgPreconditioner M(v.options);
+    REQUIRE(M.build(A));
+    Eigen::VectorXd z;
+    const double rz = M.apply(r, z);
+    CHECK(std::isfinite(rz));
+    CHECK(rz > 0.0);
+    CHECK(std::abs(rz - r.dot(z)) <= 1e-12 * std::abs(r.dot(z)));
+  }
+}
+
 TEST_CASE("AMG iterations stay nearly flat as the grid is refined; Jacobi's grow as 1/h", "[amg]") {
   const Solve coarse = solve(grid_laplacian(64), true), fine = solve(grid_laplacian(256), true);
   const Solve coarse_j = solve(grid_laplacian(64), false), fine_j = solve(grid_laplacian(256), false);
