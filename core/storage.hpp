@@ -8,6 +8,8 @@
 // on the 3D tank (48,000 particles, l0 = 0.01 m): the PPE matrix alone stood at twice its size at
 // the peak.
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace slosh {
@@ -29,6 +31,31 @@ void resize_for_overwrite(std::vector<T>& v, std::size_t n) {
     v.reserve(with_headroom(n));
   }
   v.resize(n);
+}
+
+// field[i] = old field[order[i]] for every i (order a permutation of [0, n)), in place: each cycle
+// of the permutation is followed once, so the only scratch is one byte per element (done) instead of
+// a copy of the field. Serial and cache-unfriendly; for a large field permuted rarely (the wall
+// contacts at the Morton sort, every 20 steps) memory matters more.
+template <class T, class Index>
+void permute_in_place(std::vector<T>& field, const std::vector<Index>& order, std::vector<std::uint8_t>& done) {
+  const std::size_t n = field.size();
+  done.assign(n, 0);
+  for (std::size_t start = 0; start < n; ++start) {
+    if (done[start]) continue;
+    T carried = std::move(field[start]);
+    std::size_t i = start;
+    for (;;) {
+      done[i] = 1;
+      const std::size_t from = static_cast<std::size_t>(order[i]);
+      if (from == start) {
+        field[i] = std::move(carried);
+        break;
+      }
+      field[i] = std::move(field[from]);
+      i = from;
+    }
+  }
 }
 
 }  // namespace slosh

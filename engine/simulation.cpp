@@ -1,6 +1,7 @@
 #include "engine/simulation.hpp"
 
 #include "core/error.hpp"
+#include "core/storage.hpp"
 #include "core/timer.hpp"
 #include "engine/operators.hpp"
 
@@ -113,8 +114,9 @@ void Simulation<D>::reorder() {
   permute(p.type, order_, scratch_u8_);
   permute(p.is_surface, order_, scratch_u8_);
   permute(p.id, order_, scratch_u32_);
-  // Wall contacts travel with their particles.
-  permute(contacts_.contact, order_, scratch_contact_);
+  // Wall contacts travel with their particles. Their slots are the largest field (4 contacts per
+  // particle): permuted in place, without a copy (about 200 bytes per particle in 3D).
+  permute_in_place(contacts_.contact, order_, scratch_u8_);
   permute(contacts_.count, order_, scratch_u8_);
   permute(contacts_.clearance, order_, scratch_double_);
   permute(contacts_.anchor, order_, scratch_vec_);

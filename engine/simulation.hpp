@@ -97,7 +97,6 @@ class Simulation {
   std::vector<Vec<D>> scratch_vec_;
   std::vector<double> scratch_double_;
   std::vector<std::uint8_t> scratch_u8_;
-  std::vector<std::array<WallContact<D>, kMaxContacts>> scratch_contact_;
 };
 
 }  // namespace slosh::engine

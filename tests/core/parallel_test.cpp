@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
+#include <random>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -86,4 +88,23 @@ TEST_CASE("resize_for_overwrite grows with headroom, then not again within it", 
   slosh::resize_for_overwrite(v, 10);  // shrinking keeps the storage
   REQUIRE(v.size() == 10);
   REQUIRE(v.capacity() == room);
+}
+
+TEST_CASE("permute_in_place gives the same field as a gather through a copy", "[parallel]") {
+  // The wall contacts are sorted with their particles in place; any permutation (cycles of every
+  // length, fixed points) must give field[i] = old[order[i]].
+  std::mt19937 rng(7);
+  for (int kind = 0; kind < 3; ++kind)  // identity, reversal (2-cycles), a random shuffle
+  for (std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{2}, std::size_t{17}, std::size_t{10'000}}) {
+    std::vector<std::uint32_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+    if (kind == 1) std::reverse(order.begin(), order.end());
+    if (kind == 2) std::shuffle(order.begin(), order.end(), rng);
+    std::vector<std::array<double, 3>> field(n), expected(n);
+    for (std::size_t i = 0; i < n; ++i) field[i] = {double(i), -double(i), 0.5 * double(i)};
+    for (std::size_t i = 0; i < n; ++i) expected[i] = field[order[i]];
+    std::vector<std::uint8_t> done;
+    slosh::permute_in_place(field, order, done);
+    REQUIRE(field == expected);
+  }
 }
