@@ -11,9 +11,12 @@
 namespace slosh::engine {
 namespace {
 
-// Levels or vectors smaller than this run serially: waking the second thread (passive waiting)
-// costs more than the loop (the same bound as AmgOptions::rows_per_block, for the same reason).
-constexpr std::size_t kParallelRows = 2048;
+// Row loops and vector operations (residual, restriction, prolongation, CG's updates and sums) over
+// fewer rows than this run serially: waking the second thread (passive waiting, about 35 us here)
+// costs more than the loop. Lowered to 2,048 with rows_per_block, it made the 3,000-particle
+// sloshing tank about 20 % slower (1.54-1.73 against 1.96-2.05 us/particle-step, 2 threads,
+// alternating runs) and the 40k benchmark no faster. The smoother's block split has its own bound.
+constexpr std::size_t kParallelRows = 4096;
 // Aggregates per row above which coarsening has stalled (few strong connections left): another
 // level would cost nearly as much as this one and reduce nothing.
 constexpr double kStallRatio = 0.9;

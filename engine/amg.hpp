@@ -46,7 +46,8 @@ struct AmgOptions {
   // 35 us on this machine's VM with passive waiting, would cost more than the sweep). At 4096 the
   // 2.5 mm tank's second level (about 7,700 rows) swept in one serial block, 4 % of the step's
   // samples on one thread alone; at 2048 it splits, and a CG iteration on the 40k benchmark took
-  // about 5 % less (1.82 -> 1.74 ms, 2 threads, medians of 5, alternating).
+  // about 5 % less (1.82 -> 1.74 ms, 2 threads, medians of 5, alternating). The row loops keep
+  // their own serial bound of 4,096 rows (amg.cpp, kParallelRows).
   std::size_t rows_per_block = 2048;
 };
 
