@@ -43,11 +43,6 @@ inline std::size_t balanced_blocks(std::size_t n) {
   return std::min({wanted, std::max<std::size_t>(n, 1), kMaxBlocks});
 }
 
-// map(i) -> T, combine(T, T) -> T. Deterministic for a fixed thread count: partial results of
-// balanced_blocks(n) fixed blocks, combined in block order.
-template <class T, class Map, class Combine>
-T parallel_reduce(std::size_t n, T identity, Map&& map, Combine&& combine);
-
 // Contiguous block b of `blocks` over [0, n): the static partition that block-wise loops (hybrid
 // Gauss-Seidel, partial sums) use, so that the work each block does depends only on the count.
 struct BlockRange {
@@ -79,6 +74,8 @@ void parallel_blocks(std::size_t n, std::size_t blocks, F&& body) {
   }
 }
 
+// map(i) -> T, combine(T, T) -> T. Deterministic for a fixed thread count: partial results of
+// balanced_blocks(n) fixed blocks, dealt out one at a time, combined in block order.
 template <class T, class Map, class Combine>
 T parallel_reduce(std::size_t n, T identity, Map&& map, Combine&& combine) {
   const std::size_t blocks = balanced_blocks(n);

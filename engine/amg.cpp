@@ -403,9 +403,11 @@ void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen
     return;
   }
   x.resize(static_cast<Eigen::Index>(m));
-  if (L.blocks > 1) L.old.resize(static_cast<Eigen::Index>(m));
+  const bool blocked = L.blocks > 1;  // sweeps read other blocks' values from L.old
+  if (blocked) L.old.resize(static_cast<Eigen::Index>(m));
+  auto keep_old = [&] { for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; }); };
   for (int s = 0; s < options_.sweeps; ++s) {
-    if (s > 0 && L.blocks > 1) for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; });
+    if (s > 0 && blocked) keep_old();
     smooth(L, b, x, s == 0 ? Sweep::forward_from_zero : Sweep::forward, nullptr);
   }
   L.r.resize(static_cast<Eigen::Index>(m));
@@ -416,17 +418,13 @@ void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen
   for_rows(C.A.rows, [&](std::size_t i) { C.b[static_cast<Eigen::Index>(i)] = row_times(R, i, L.r); });
   cycle(level + 1, C.b, C.x, nullptr);
   // The correction, and the values the first backward sweep reads across blocks, in one pass.
-  if (L.blocks > 1) {
-    for_rows(m, [&](std::size_t i) {
-      const Eigen::Index k = static_cast<Eigen::Index>(i);
-      x[k] += row_times(P, i, C.x);
-      L.old[k] = x[k];
-    });
-  } else {
-    for_rows(m, [&](std::size_t i) { x[static_cast<Eigen::Index>(i)] += row_times(P, i, C.x); });
-  }
+  for_rows(m, [&](std::size_t i) {
+    const Eigen::Index k = static_cast<Eigen::Index>(i);
+    x[k] += row_times(P, i, C.x);
+    if (blocked) L.old[k] = x[k];
+  });
   for (int s = 0; s < options_.sweeps; ++s) {
-    if (s > 0 && L.blocks > 1) for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; });
+    if (s > 0 && blocked) keep_old();
     smooth(L, b, x, Sweep::backward, s + 1 == options_.sweeps ? rz : nullptr);
   }
 }

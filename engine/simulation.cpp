@@ -52,7 +52,7 @@ void Simulation<D>::build_neighbours() {
   const std::vector<Vec<D>>& pos = particles_.position;
   build_neighbour_list(grid_, pos, model_.list_radius, list_,
                        [&](std::size_t i, std::size_t j) { return !separated_by_wall(pos, contacts_, i, j); });
-  list_positions_ = particles_.position;
+  list_positions_ = pos;
 }
 
 namespace {

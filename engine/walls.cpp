@@ -168,9 +168,6 @@ void WallContacts<D>::invalidate() {
 
 namespace {
 
-// Contacts from candidates sorted nearest first: one per distinct wall plane within re. Returns the
-// number accepted; reach gets the distance of the nearest candidate that would have been a new
-// contact within re (it bounds how far the particle may move before the set can change).
 // The unit vector from p to a candidate's closest point; on the wall itself (within tol) the face
 // normal pointing away from the fluid.
 template <int D>
@@ -178,6 +175,9 @@ Vec<D> towards(const geometry::WallCandidate& c, const Vec<D>& p, double tol) {
   return c.distance > tol ? Vec<D>((from3<D>(c.point) - p) / c.distance) : Vec<D>(-from3<D>(c.face_normal));
 }
 
+// Contacts from candidates sorted nearest first: one per distinct wall plane within re. Returns the
+// number accepted; reach gets the distance of the nearest candidate that would have been a new
+// contact within re (it bounds how far the particle may move before the set can change).
 template <int D>
 int accept_contacts(const TaggedCandidate* all, int total, const Vec<D>& p, double re, double tol,
                     std::array<WallContact<D>, kMaxContacts>& out, double& reach) {

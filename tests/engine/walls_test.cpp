@@ -196,12 +196,7 @@ HalfTank half_tank(const std::string& wall_model) {
 // corrected gradient (walls in the moment matrix) returns rho g next to the walls too.
 TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to the walls", "[walls]") {
   for (const std::string& name : wall_model_names()) {
-    const HalfTank t = half_tank(name);
-    const Model<2>& model = t.model;
-    const WallSet<2>& walls = t.walls;
-    const auto& pts = t.pts;
-    const WallContacts<2>& contacts = t.contacts;
-    const NeighbourList& list = t.list;
+    const auto [model, walls, pts, contacts, list] = half_tank(name);
     VirtualPoints<2> vp;
     make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
     std::vector<Mat<2>> C;
@@ -226,12 +221,7 @@ TEST_CASE("every wall model reproduces the hydrostatic gradient exactly next to 
 // wall at rest, every model's Shepard or mirror sample is exactly U, so every u_k is -U.
 TEST_CASE("every wall model gives virtual points the no-slip velocity of a uniform flow", "[walls]") {
   for (const std::string& name : wall_model_names()) {
-    const HalfTank t = half_tank(name);
-    const Model<2>& model = t.model;
-    const WallSet<2>& walls = t.walls;
-    const auto& pts = t.pts;
-    const WallContacts<2>& contacts = t.contacts;
-    const NeighbourList& list = t.list;
+    const auto [model, walls, pts, contacts, list] = half_tank(name);
     const Vec<2> U(0.3, -0.2);  // m/s
     VirtualPoints<2> vp;
     make_wall_model<2>(name)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), U), list, contacts, vp);
