@@ -1,6 +1,7 @@
 # Wall geometry: triangle meshes (3D) and polylines (2D), their import, closest-point and crossing
 # queries, and inside tests for seeding. Embree and assimp stay behind this folder's .cpp files.
 add_library(slosh_geometry
+  isolate.cpp
   mesh.cpp
   mesh_import.cpp
   mesh_check.cpp

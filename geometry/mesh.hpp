@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "geometry/isolate.hpp"
+
 #include <array>
 #include <string>
 #include <vector>
@@ -45,8 +47,9 @@ TriangleMesh make_prism(const std::vector<Vec2>& section_xz, double y0, double y
 
 // Reads any format assimp knows (STL, OBJ, PLY, OFF, glTF, ...), joins all meshes of the file,
 // merges identical vertices (unless join_vertices is false: check-mesh wants to see duplicates)
-// and multiplies coordinates by scale. Throws InputError naming the file.
-TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices = true);
+// and multiplies coordinates by scale. Throws InputError naming the file. assimp runs in a child
+// process held to limits (isolate.hpp), so a file it hangs or crashes on is an InputError too.
+TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices = true, const IsolationLimits& limits = {});
 
 // Signed area (m^2) of a closed polygon; positive when counter-clockwise.
 double signed_area(const std::vector<Vec2>& polygon);

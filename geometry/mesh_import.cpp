@@ -1,13 +1,17 @@
 // assimp stays behind this file (STYLE.md, point 10).
 #include "core/error.hpp"
+#include "geometry/isolate.hpp"
 #include "geometry/mesh.hpp"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <cctype>
 #include <filesystem>
+#include <limits>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -21,11 +25,23 @@ namespace {
 // count (an ASCII face list of "333...3" indices, found by tests/fuzz) asked for 7 GB from a
 // 300-byte file. Counts are therefore checked against what the file can hold: every element row
 // takes at least one byte, and in ASCII every list count at most the tokens left on its line.
-// assimp takes a file for PLY by its extension or by the leading "ply".
+// assimp takes a file for PLY by its extension or by a "ply" in its first bytes, and then reads
+// it if its first line starts with "ply" in any case ("plY" too, found by tests/fuzz); a first
+// line that starts with a line-end byte (\r, \n, \0, \f) is skipped to the next \n first.
+// The reader process (isolate.hpp) stops whatever else the check misses; the check stays for its
+// clear messages and because it answers at once.
+bool starts_as_ply(const std::string& line) {
+  return line.size() >= 3 && std::tolower(static_cast<unsigned char>(line[0])) == 'p' &&
+         std::tolower(static_cast<unsigned char>(line[1])) == 'l' && std::tolower(static_cast<unsigned char>(line[2])) == 'y';
+}
+
 void check_ply(const std::string& path, std::uintmax_t file_size) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY
+  if (!std::getline(in, line)) return;
+  const bool leading_line_end = !line.empty() && (line[0] == '\r' || line[0] == '\0' || line[0] == '\f');
+  if ((line.empty() || leading_line_end) && !std::getline(in, line)) return;
+  if (!starts_as_ply(line)) return;  // not PLY
   struct Element {
     std::string name;
     double count = 0;
@@ -88,18 +104,13 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
     }
 }
 
-}  // namespace
+// Two counts (vertices, triangles) open what the reader process sends back.
+constexpr std::size_t kCountBytes = 2 * sizeof(std::uint64_t);
 
-TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: mesh file not found; check the path (relative paths are taken from the scene file's folder)", path));
-  if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: is a folder, not a mesh file", path));
-  if (fs::file_size(path, ec) == 0) throw InputError(fmt::format("{}: mesh file is empty; export the tank again", path));
-  if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
+// What runs in the reader process: assimp and our repairs of its structures, nothing else of ours,
+// so that tests/fuzz still sees any fault in our own checks in the main process.
 
-  check_ply(path, fs::file_size(path, ec));
-
+std::string read_with_assimp(const std::string& path, bool join_vertices) {
   Assimp::Importer importer;
   // Two passes, because assimp aborts the process on two kinds of malformed file (found by
   // tests/fuzz): ValidateDataStructure turns a face index past the vertex list into an error, and
@@ -147,18 +158,86 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   if (scene == nullptr)
     throw InputError(fmt::format("{}: cannot be read as a mesh ({}); export it as STL, OBJ or PLY", path, importer.GetErrorString()));
 
-  TriangleMesh mesh;
+  // The result goes back as assimp's own arrays, floats and 32-bit indices, half the bytes of our
+  // doubles (page faults make bytes dear here); the parent scales them into doubles.
+  std::uint64_t nv = 0, nt = 0;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
-    const int base = static_cast<int>(mesh.vertices.size());
-    for (unsigned v = 0; v < am->mNumVertices; ++v)
-      mesh.vertices.emplace_back(scale * am->mVertices[v].x, scale * am->mVertices[v].y, scale * am->mVertices[v].z);
+    nv += am->mNumVertices;
+    for (unsigned f = 0; f < am->mNumFaces; ++f) nt += am->mFaces[f].mNumIndices == 3 ? 1 : 0;
+  }
+  if (nv > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+    throw InputError(fmt::format("{}: has {} vertices, more than slosh indexes ({}); split the tank mesh", path, nv, std::numeric_limits<int>::max()));
+  std::string out;
+  out.reserve(kCountBytes + nv * 3 * sizeof(float) + nt * 3 * sizeof(std::int32_t));
+  out.append(reinterpret_cast<const char*>(&nv), sizeof nv);
+  out.append(reinterpret_cast<const char*>(&nt), sizeof nt);
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    static_assert(sizeof(aiVector3D) == 3 * sizeof(float));
+    out.append(reinterpret_cast<const char*>(am->mVertices), std::size_t{am->mNumVertices} * sizeof(aiVector3D));
+  }
+  std::int32_t base = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      mesh.triangles.push_back({base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
-                                base + static_cast<int>(face.mIndices[2])});
+      const std::int32_t t[3] = {base + static_cast<std::int32_t>(face.mIndices[0]), base + static_cast<std::int32_t>(face.mIndices[1]),
+                                 base + static_cast<std::int32_t>(face.mIndices[2])};
+      out.append(reinterpret_cast<const char*>(t), sizeof t);
     }
+    base += static_cast<std::int32_t>(am->mNumVertices);
+  }
+  return out;
+}
+
+// The reader process's arrays (read_with_assimp) as a mesh in metres.
+TriangleMesh from_bytes(const std::string& in, double scale) {
+  std::uint64_t nv = 0, nt = 0;
+  if (in.size() >= kCountBytes) {
+    std::memcpy(&nv, in.data(), sizeof nv);
+    std::memcpy(&nt, in.data() + sizeof nv, sizeof nt);
+  }
+  SLOSH_CHECK_OP(in.size(), ==, kCountBytes + nv * 3 * sizeof(float) + nt * 3 * sizeof(std::int32_t));
+  TriangleMesh mesh;
+  mesh.vertices.resize(nv);
+  mesh.triangles.resize(nt);
+  const char* p = in.data() + kCountBytes;
+  for (Vec3& v : mesh.vertices) {
+    float xyz[3];
+    std::memcpy(xyz, p, sizeof xyz);
+    p += sizeof xyz;
+    v = Vec3(scale * xyz[0], scale * xyz[1], scale * xyz[2]);
+  }
+  for (auto& t : mesh.triangles) {
+    std::int32_t ijk[3];
+    std::memcpy(ijk, p, sizeof ijk);
+    p += sizeof ijk;
+    t = {ijk[0], ijk[1], ijk[2]};
+  }
+  return mesh;
+}
+
+}  // namespace
+
+TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices, const IsolationLimits& limits) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: mesh file not found; check the path (relative paths are taken from the scene file's folder)", path));
+  if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: is a folder, not a mesh file", path));
+  if (fs::file_size(path, ec) == 0) throw InputError(fmt::format("{}: mesh file is empty; export the tank again", path));
+  if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
+
+  check_ply(path, fs::file_size(path, ec));
+
+  TriangleMesh mesh;
+  try {
+    mesh = from_bytes(run_isolated([&] { return read_with_assimp(path, join_vertices); }, limits), scale);
+  } catch (const IsolationError& e) {
+    throw InputError(fmt::format("{}: the mesh reader (assimp) {} on this file; the file is damaged or uses a feature the reader "
+                                 "mishandles: run `slosh check-mesh` on it, or export the tank again, preferably as binary STL",
+                                 path, e.what()));
   }
   if (mesh.triangles.empty())
     throw InputError(fmt::format("{}: contains no triangles (only points or lines?); a wall must be a surface mesh", path));

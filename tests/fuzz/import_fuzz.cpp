@@ -9,8 +9,6 @@
 #include "core/error.hpp"
 #include "geometry/mesh_check.hpp"
 
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -19,13 +17,17 @@
 
 namespace {
 
+constexpr double kReaderSeconds = 3.0;
+
 constexpr const char* kExtensions[] = {".stl", ".obj", ".ply", ".off"};
 constexpr std::size_t kExtensionCount = sizeof(kExtensions) / sizeof(kExtensions[0]);
 
-// One scratch file per extension and process, written again for every input.
+// One scratch file per extension, written again for every input, in the TMPDIR run_fuzz.sh gives
+// this run alone. No process id in the name: its length would change the paths our messages
+// format, and with them the coverage, from one run to the next.
 std::string scratch_path(std::size_t extension) {
   const char* tmp = std::getenv("TMPDIR");
-  return fmt::format("{}/slosh-fuzz-{}{}", tmp != nullptr ? tmp : "/tmp", static_cast<long>(getpid()), kExtensions[extension]);
+  return fmt::format("{}/slosh-fuzz{}", tmp != nullptr ? tmp : "/tmp", kExtensions[extension]);
 }
 
 }  // namespace
@@ -40,7 +42,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   using namespace slosh::geometry;
   try {
-    const TriangleMesh mesh = load_mesh(path, /*scale=*/1.0, /*join_vertices=*/false);
+    // The reader process gets 3 s, well inside libFuzzer's -timeout of 10 s, so a file assimp
+    // hangs on comes back as the InputError a user sees rather than as a fuzzer timeout.
+    IsolationLimits limits;
+    limits.seconds = kReaderSeconds;
+    const TriangleMesh mesh = load_mesh(path, /*scale=*/1.0, /*join_vertices=*/false, limits);
     MeshCheckOptions options;
     // An l0 relative to the mesh keeps the narrow-gap pass (Embree) and the fill in play for any
     // size of input; 1/8 of the extent is coarse enough to stay fast.

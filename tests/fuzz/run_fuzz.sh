@@ -4,14 +4,28 @@
 # from the seed corpus in tests/fuzz/corpus. GCC is the project compiler and has no libFuzzer,
 # so this build lives beside the CMake one.
 #
-#   tests/fuzz/run_fuzz.sh BUILD_DIR [SECONDS]    (SECONDS defaults to $SLOSH_FUZZ_SECONDS or 20)
+#   tests/fuzz/run_fuzz.sh BUILD_DIR --runs N     N inputs from a fresh corpus and a fixed seed,
+#                                                 on any machine (the ctest entry)
+#   tests/fuzz/run_fuzz.sh BUILD_DIR [SECONDS]    a campaign that keeps BUILD_DIR/work-corpus between
+#                                                 runs (SECONDS defaults to $SLOSH_FUZZ_SECONDS or 20)
+#
+# Why two modes: a time budget explores as far as the machine's speed allows, so a slow CI machine
+# and a fast desk one try different inputs, and CI once failed on an input no run here had reached.
+# The ctest entry therefore runs a fixed count from a fixed seed and an empty work corpus. Runs
+# still differ a little (coverage that depends on thread timing and addresses: Embree builds its
+# tree on threads), so the count bounds the work, not the exact inputs. Campaigns look for new
+# failures; each one found goes into tests/fuzz/corpus, which both modes start from.
 #
 # Exit 0: no crash, sanitizer report or hang in the budget. Non-zero: the crashing input is left
 # in BUILD_DIR/artifacts; fix the bug and copy the input into tests/fuzz/corpus as a regression.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${1:?usage: run_fuzz.sh BUILD_DIR [SECONDS]}
-seconds=${2:-${SLOSH_FUZZ_SECONDS:-20}}
+budget=(-max_total_time="${2:-${SLOSH_FUZZ_SECONDS:-20}}")
+if [ "${2:-}" = --runs ]; then
+  budget=(-runs="${3:?usage: run_fuzz.sh BUILD_DIR --runs N}")
+  rm -rf "$out/work-corpus"  # a fresh corpus: the inputs follow from the seed corpus and -seed alone
+fi
 mkdir -p "$out/obj" "$out/work-corpus" "$out/artifacts"
 rm -f "$out"/artifacts/*  # only this run's findings
 
@@ -34,7 +48,7 @@ if ! "$cxx" -fsanitize=fuzzer,address,undefined -fopenmp "$probe" -o "$out/probe
 fi
 
 # Rebuild an object when its source or any project header is newer than it (a few seconds each).
-sources=(geometry/mesh.cpp geometry/mesh_import.cpp geometry/mesh_check.cpp geometry/wall_index.cpp geometry/winding_number.cpp)
+sources=(geometry/isolate.cpp geometry/mesh.cpp geometry/mesh_import.cpp geometry/mesh_check.cpp geometry/wall_index.cpp geometry/winding_number.cpp)
 newest_header=$(find "$root/core" "$root/geometry" -name '*.hpp' -printf '%T@\n' | sort -n | tail -1)
 objects=()
 for s in "${sources[@]}" tests/fuzz/import_fuzz.cpp; do
@@ -55,11 +69,11 @@ done
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive TMPDIR="$out"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions="$root/tests/fuzz/lsan.supp"
-echo "run_fuzz: fuzzing for $seconds s from $(ls "$root/tests/fuzz/corpus" | wc -l) seeds"
+echo "run_fuzz: fuzzing (${budget[*]}) from $(ls "$root/tests/fuzz/corpus" | wc -l) seeds"
 status=0
 # -detect_leaks=0 turns off libFuzzer's leak scan after every new input (2 s each here, a hundred
 # times the input itself); leaks are still checked once, at exit.
-"$out/import_fuzz" -seed=1 -max_total_time="$seconds" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -detect_leaks=0 -print_final_stats=1 \
+"$out/import_fuzz" -seed=1 "${budget[@]}" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -detect_leaks=0 -print_final_stats=1 \
   -artifact_prefix="$out/artifacts/" "$out/work-corpus" "$root/tests/fuzz/corpus" > "$out/fuzz.log" 2>&1 || status=$?
 grep -v -e ' NEW ' -e ' REDUCE ' -e ' pulse ' -e ' INITED ' "$out/fuzz.log" | tail -40
 if [ "$status" -ne 0 ]; then
