@@ -53,10 +53,28 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
 // |sum r_ij w_ij| >= surface_asymmetry |F_flat| (Khayyer, Gotoh & Shao 2009). A sparse particle
 // (n_i < sparse_surface n0: spray, a droplet, a lone particle with no neighbours at all) is surface
 // whatever its asymmetry. Writes 1/0 per particle and returns the count.
+//
+// Two more conditions, where the paper is silent, keep a particle deep in the fluid off the
+// surface. They matter because one wrong P = 0 inside pulls the whole tank's pressure down: in the
+// 2D tank at rest (l0 = 0.01 m) a floor-corner particle displaced by a fifth of l0 lost two of its
+// twelve neighbours, read as surface for one step, and the bottom-centre pressure fell 15 %, then
+// rose 15 % the next step as it returned. Both look along the deficit's direction -f_i,
+// f_i = sum_j w_ij r_ij (virtual points included):
+//  - not toward a wall: when -f_i lies within 60 degrees (kWallSideCos) of the direction to one of
+//    i's wall contacts, or has a component toward each of two or more of them (a corner's tip,
+//    where no virtual point lies), the missing support is the wall model's, not air's. A particle
+//    where the free surface meets a wall misses support upwards, at right angles to its wall, and
+//    stays surface (30 degrees of room for a meniscus).
+//  - an open cone: some fluid neighbour within re and within 45 degrees of -f_i (kOpenConeCos)
+//    means the deficit is a gap in the fluid, not its edge (the "umbrella" of Marrone et al. 2010).
+//    In the same tank, particles 0.14-0.26 m deep next to a gap left by the rearranging lattice
+//    read as surface without it.
+inline constexpr double kWallSideCos = 0.5;     // cos 60 degrees
+inline constexpr double kOpenConeCos = 0.7071;  // cos 45 degrees
 template <int D>
 std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
-                         const VirtualPoints<D>* walls, const std::vector<double>& n, const std::vector<int>& count,
-                         std::vector<std::uint8_t>& is_surface) {
+                         const VirtualPoints<D>* walls, const WallContacts<D>* contacts, const std::vector<double>& n,
+                         const std::vector<int>& count, std::vector<std::uint8_t>& is_surface) {
   const ModelOptions& o = model.options;
   const double n_limit = o.beta1 * model.n0, count_limit = o.beta2 * model.count0;
   const double asymmetry_limit = o.surface_asymmetry * model.surface_asymmetry0;
@@ -69,7 +87,23 @@ std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, 
       for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double, double w) { f += w * r; });
       if (walls)
         for (int k = walls->begin(i); k < walls->end(i); ++k) f += walls->weight[k] * walls->offset[k];
-      surface = f.norm() >= asymmetry_limit;
+      const double fn = f.norm();
+      bool toward_wall = false, into_every_wall = true;
+      const int wall_count = contacts ? contacts->count[i] : 0;
+      for (int c = 0; c < wall_count; ++c) {
+        const double cosine = -f.dot(contacts->contact[i][c].normal);  // |normal| = 1; this is |f| cos
+        toward_wall = toward_wall || cosine >= kWallSideCos * fn;
+        into_every_wall = into_every_wall && cosine > 0.0;
+      }
+      toward_wall = toward_wall || (wall_count >= 2 && into_every_wall);
+      surface = fn >= asymmetry_limit && !toward_wall;
+      if (surface) {
+        bool gap = false;  // a fluid neighbour inside the cone around -f
+        for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double d, double) {
+          gap = gap || -r.dot(f) >= kOpenConeCos * d * fn;
+        });
+        surface = !gap;
+      }
     }
     is_surface[i] = surface ? 1 : 0;
     return surface ? 1 : 0;

@@ -221,7 +221,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   {
     ScopedTimer t(times_.operators);
     number_density(model_, pos, list_, &virtual_, particles_.number_density, count_);
-    report.surface_particles = free_surface(model_, pos, list_, &virtual_, particles_.number_density, count_, particles_.is_surface);
+    report.surface_particles = free_surface(model_, pos, list_, &virtual_, &contacts_, particles_.number_density, count_, particles_.is_surface);
     report.gradient_fallbacks = correction_matrices(model_, pos, list_, &virtual_, C_);
     Lp = nullptr;
     Cp = nullptr;

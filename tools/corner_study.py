@@ -30,6 +30,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RHO, G, DEPTH = 1000.0, 9.81, 0.4
 THEORY = RHO * G * DEPTH  # Pa at the floor
 SMOOTHING_S = 0.1  # running-mean window for the smoothed maximum (s)
+SWING_LIMIT = 0.03  # a probe sample this far off rho g h counts as missed: the 90-degree tank at rest stays within it
 
 
 def probe_errors(t, p, end):
@@ -43,7 +44,13 @@ def probe_errors(t, p, end):
     smooth = np.convolve(p, np.ones(k) / k, mode="same")
     inner = window & (np.arange(len(t)) >= k // 2) & (np.arange(len(t)) < len(t) - k // 2)
     err_smooth = np.max(np.abs(smooth[inner] - THEORY)) / THEORY
-    return float(err_final), float(err_max), float(err_smooth)
+    # How the probe misses, beside how far: the share of samples in [1, end] s more than
+    # SWING_LIMIT off, and the rms swing about its own mean over [2, end] s (isolated jumps give a
+    # small share and a large maximum; a swinging field gives a large share).
+    beyond = float(np.mean(np.abs(p[window] - THEORY) / THEORY > SWING_LIMIT))
+    settled = (t >= 2.0) & (t <= end + 1e-6)
+    swing = float(np.std(p[settled]) / THEORY) if settled.any() else math.nan
+    return float(err_final), float(err_max), float(err_smooth), beyond, swing
 
 
 def read_probe(run_dir):
@@ -63,6 +70,8 @@ def main():
     ap.add_argument("--stamps", default="layered", help="G-StoP stamp variants to run (layered,paper); ERP has none")
     ap.add_argument("--end", type=float, default=5.0)
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scene setting for every run (as slosh run --set), e.g. model.shifting_coefficient=2; repeatable")
     ap.add_argument("--reuse", action="store_true",
                     help="keep a run whose folder already holds a completed summary.json (from an earlier call with the same settings)")
     args = ap.parse_args()
@@ -83,6 +92,8 @@ def main():
                         cmd += ["--set", f"model.stamp={stamp}"]
                     if args.threads:
                         cmd += ["--threads", str(args.threads)]
+                    for kv in args.set:
+                        cmd += ["--set", kv]
                     summary_path = os.path.join(run_dir, "summary.json")
                     reused = False
                     if args.reuse and os.path.exists(summary_path):
@@ -97,11 +108,12 @@ def main():
                     with open(os.path.join(run_dir, "summary.json")) as f:
                         s = json.load(f)
                     t, p = read_probe(run_dir)
-                    err_final, err_max, err_smooth = probe_errors(t, p, args.end) if s["completed"] else (math.nan,) * 3
+                    err_final, err_max, err_smooth, beyond, swing = probe_errors(t, p, args.end) if s["completed"] else (math.nan,) * 5
                     rows.append({"model": label, "angle": angle, "dimension": dim, "l0": l0, "particles": s["particles"],
                                  "steps": s["steps"], "wall_time_s": round(s["wall_time_s"], 2),
                                  "error_5s_pct": round(100 * err_final, 3), "error_max_1_5s_pct": round(100 * err_max, 3),
                                  "error_max_smoothed_pct": round(100 * err_smooth, 3),
+                                 "samples_beyond_3pct_pct": round(100 * beyond, 1), "swing_rms_2_5s_pct": round(100 * swing, 2),
                                  "particles_lost": s["particles_lost"], "completed": s["completed"], "exit_status": rc,
                                  "run": run_dir})
                     series[(label, angle, dim, l0)] = (t, p, run_dir)

@@ -74,7 +74,7 @@ std::unique_ptr<WaterBlock<D>> make_block(std::size_t particles, Stage stage) {
   const auto wall_model = engine::make_wall_model<D>(m.options.wall_model);
   wall_model->build(m, b->walls, b->position, b->velocity, b->list, b->contacts, b->virtual_points);
   engine::number_density(m, b->position, b->list, &b->virtual_points, b->number_density, b->neighbour_count);
-  b->surface_particles = engine::free_surface(m, b->position, b->list, &b->virtual_points, b->number_density,
+  b->surface_particles = engine::free_surface(m, b->position, b->list, &b->virtual_points, &b->contacts, b->number_density,
                                               b->neighbour_count, b->is_surface);
   engine::correction_matrices(m, b->position, b->list, &b->virtual_points, b->correction);
   engine::divergence(m, m.options.divergence, b->position, b->list, &b->virtual_points, b->correction, b->velocity,

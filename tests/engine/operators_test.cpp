@@ -147,7 +147,7 @@ TEST_CASE("free surface: the top row of a block is surface, a sparse patch insid
   std::vector<int> count;
   number_density<2>(model, kept, list, nullptr, n, count);
   std::vector<std::uint8_t> surface;
-  free_surface<2>(model, kept, list, nullptr, n, count, surface);
+  free_surface<2>(model, kept, list, nullptr, nullptr, n, count, surface);
   for (std::size_t i = 0; i < kept.size(); ++i) {
     const bool top_row = kept[i].y() > 15 * l0;
     if (top_row) CHECK(surface[i] == 1);
@@ -170,5 +170,82 @@ TEST_CASE("free surface: a lone particle is surface, so the PPE never gets an em
   std::vector<int> count;
   number_density<2>(model, pts, list, nullptr, n, count);
   std::vector<std::uint8_t> surface;
-  CHECK(free_surface<2>(model, pts, list, nullptr, n, count, surface) == 2);
+  CHECK(free_surface<2>(model, pts, list, nullptr, nullptr, n, count, surface) == 2);
+}
+
+namespace {
+
+// Particle 0 at the centre of a 9 x 9 lattice (spacing l0) whose row below is cut: (0, -1) and
+// (0, -2) l0 gone and (+-1, -1) moved out to (+-1.05, -1), just outside the 45-degree cone below
+// it. It is then as short of support downwards as a particle in a floor corner displaced from its
+// lattice place (n = 0.81 n0, 10 of 12 neighbours), with nothing below it. Returns whether
+// free_surface calls it surface with wall contacts along the given directions (unit normals from
+// the particle to the wall, 0.5 l0 away).
+bool cut_below_is_surface(const std::vector<Vec<2>>& normals, double* n_ratio = nullptr, double* count_ratio = nullptr) {
+  const double l0 = 0.01;
+  ModelOptions o;
+  o.l0 = l0;
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  std::vector<Vec<2>> pts = {Vec<2>::Zero(), l0 * Vec<2>(1.05, -1), l0 * Vec<2>(-1.05, -1)};
+  for (int a = -4; a <= 4; ++a)
+    for (int b = -4; b <= 4; ++b)
+      if (!(a == 0 && (b == 0 || b == -1 || b == -2)) && !(b == -1 && std::abs(a) == 1)) pts.push_back(l0 * Vec<2>(a, b));
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  std::vector<double> n;
+  std::vector<int> count;
+  number_density<2>(model, pts, list, nullptr, n, count);
+  WallContacts<2> contacts;
+  contacts.resize(pts.size());
+  for (auto& c : contacts.count) c = 0;
+  for (std::size_t c = 0; c < normals.size(); ++c) contacts.contact[0][c] = {normals[c].normalized(), 0.5 * l0, 0, 0};
+  contacts.count[0] = static_cast<std::uint8_t>(normals.size());
+  std::vector<std::uint8_t> surface;
+  free_surface<2>(model, pts, list, nullptr, &contacts, n, count, surface);
+  if (n_ratio) *n_ratio = n[0] / model.n0;
+  if (count_ratio) *count_ratio = count[0] / model.count0;
+  return surface[0] == 1;
+}
+
+}  // namespace
+
+TEST_CASE("free surface: a deficit toward the walls is not the surface, the free surface at a wall is", "[operators]") {
+  const ModelOptions o;
+  double n_ratio = 0, count_ratio = 0;
+  CHECK(cut_below_is_surface({}, &n_ratio, &count_ratio));  // no wall: an edge of the fluid
+  CHECK(n_ratio < o.beta1);
+  CHECK(n_ratio >= o.sparse_surface);  // not spray: the asymmetry and wall tests decide
+  CHECK(count_ratio < o.beta2);
+  CHECK_FALSE(cut_below_is_surface({Vec<2>(0, -1)}));  // a floor below: the support the wall model lacks
+  CHECK_FALSE(cut_below_is_surface({Vec<2>(0.6, -0.8)}));  // 37 degrees off the deficit: still the wall's
+  CHECK(cut_below_is_surface({Vec<2>(-1, 0)}));  // a wall beside it: the free surface meeting a wall
+  // Two walls each partly toward the deficit, neither within 60 degrees of it: a corner's tip.
+  CHECK_FALSE(cut_below_is_surface({Vec<2>(-0.9, -0.3), Vec<2>(0.9, -0.3)}));
+  CHECK(cut_below_is_surface({Vec<2>(-0.9, -0.3)}));  // one of them alone is not
+}
+
+// A particle at the centre of a 9 x 9 lattice with some neighbours taken out (offsets in l0).
+TEST_CASE("free surface: a gap inside the fluid is not the surface (open-cone test)", "[operators]") {
+  const double l0 = 0.01;
+  ModelOptions o;
+  o.l0 = l0;
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.2);
+  // The two lower diagonal neighbours gone: short of support downwards, one-sided enough for the
+  // asymmetry test, but (0, -1) and (0, -2) l0 lie straight below, inside the 45-degree cone.
+  std::vector<Vec<2>> pts = {Vec<2>::Zero()};
+  for (int a = -4; a <= 4; ++a)
+    for (int b = -4; b <= 4; ++b)
+      if (!(a == 0 && b == 0) && !(b == -1 && std::abs(a) == 1)) pts.push_back(l0 * Vec<2>(a, b));
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  std::vector<double> n;
+  std::vector<int> count;
+  number_density<2>(model, pts, list, nullptr, n, count);
+  Vec<2> f = Vec<2>::Zero();
+  for_each_neighbour(model, pts, list, 0, [&](int, const Vec<2>& r, double, double w) { f += w * r; });
+  CHECK(n[0] < o.beta1 * model.n0);
+  CHECK(n[0] >= o.sparse_surface * model.n0);
+  CHECK(count[0] < o.beta2 * model.count0);
+  CHECK(f.norm() >= o.surface_asymmetry * model.surface_asymmetry0);  // the asymmetry test alone would flag it
+  std::vector<std::uint8_t> surface;
+  free_surface<2>(model, pts, list, nullptr, nullptr, n, count, surface);
+  CHECK(surface[0] == 0);
 }
