@@ -61,7 +61,7 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
 // rose 15 % the next step as it returned. Both look along the deficit's direction -f_i,
 // f_i = sum_j w_ij r_ij (virtual points included):
 //  - not toward a wall: when -f_i lies within 60 degrees (kWallSideCos) of the direction to one of
-//    i's wall contacts, or has a component toward each of two or more of them (a corner's tip,
+//    i's wall contacts within kWallSideReach, or has a component toward each of two or more of them (a corner's tip,
 //    where no virtual point lies), the missing support is the wall model's, not air's. A particle
 //    where the free surface meets a wall misses support upwards, at right angles to its wall, and
 //    stays surface (30 degrees of room for a meniscus).
@@ -70,6 +70,10 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
 //    In the same tank, particles 0.14-0.26 m deep next to a gap left by the rearranging lattice
 //    read as surface without it.
 inline constexpr double kWallSideCos = 0.5;     // cos 60 degrees
+// Only walls within this distance (in l0) count for the first test: a real free surface can face a
+// wall across an air gap (a crest under a roof), and one particle spacing leaves room for none.
+// The traced corner particles were 0.43 and 0.68 l0 from their walls.
+inline constexpr double kWallSideReach = 1.0;
 inline constexpr double kOpenConeCos = 0.7071;  // cos 45 degrees
 template <int D>
 std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
@@ -90,12 +94,15 @@ std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, 
       const double fn = f.norm();
       bool toward_wall = false, into_every_wall = true;
       const int wall_count = contacts ? contacts->count[i] : 0;
+      int walls_near = 0;
       for (int c = 0; c < wall_count; ++c) {
+        if (contacts->contact[i][c].distance > kWallSideReach * model.l0) continue;
         const double cosine = -f.dot(contacts->contact[i][c].normal);  // |normal| = 1; this is |f| cos
         toward_wall = toward_wall || cosine >= kWallSideCos * fn;
         into_every_wall = into_every_wall && cosine > 0.0;
+        ++walls_near;
       }
-      toward_wall = toward_wall || (wall_count >= 2 && into_every_wall);
+      toward_wall = toward_wall || (walls_near >= 2 && into_every_wall);
       surface = fn >= asymmetry_limit && !toward_wall;
       if (surface) {
         bool gap = false;  // a fluid neighbour inside the cone around -f

@@ -17,14 +17,11 @@
 #include <csignal>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <new>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if SLOSH_ISOLATION_CAPS_ADDRESS_SPACE == 0
 #define SLOSH_SANITIZED_ADDRESS_SPACE 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
-#define SLOSH_SANITIZED_ADDRESS_SPACE 1
-#endif
 #endif
 
 namespace slosh::geometry {
@@ -53,17 +50,18 @@ std::uint64_t mapped_bytes() {
   return pages * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
 }
 
-[[noreturn]] void child_main(int fd, const std::function<std::string()>& work, const IsolationLimits& limits) {
+// cap: the address-space limit (bytes), worked out by the parent before the fork, so that the
+// child of a multithreaded process does no file reading or locale work of its own before work().
+[[noreturn]] void child_main(int fd, const std::function<std::string()>& work, std::uint64_t cap) {
 #ifndef SLOSH_SANITIZED_ADDRESS_SPACE
   // A fault in the reader ends the child at once: handlers the parent installed for its own faults
   // (a test framework's, say) are not the child's to run. Sanitizer builds keep theirs, which
   // print where the reader failed before the child exits.
   for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
-  const std::uint64_t cap = mapped_bytes() + limits.extra_bytes;
   const rlimit address_space{cap, cap};
   ::setrlimit(RLIMIT_AS, &address_space);
 #else
-  (void)limits;
+  (void)cap;
 #endif
   Outcome outcome = Outcome::result;
   std::string body;
@@ -104,8 +102,13 @@ std::string describe_status(int status) {
 }  // namespace
 
 std::string run_isolated(const std::function<std::string()>& work, const IsolationLimits& limits) {
+  // One day bounds any wait a caller means; past it the deadline's arithmetic would overflow.
+  constexpr double kLongestWait = 86400.0;  // s
   if (!(limits.seconds > 0.0) || !std::isfinite(limits.seconds))
     throw InvariantError(fmt::format("run_isolated: limits.seconds must be a positive number, got {}", limits.seconds));
+  const double seconds = std::min(limits.seconds, kLongestWait);
+  const std::uint64_t mapped = mapped_bytes();
+  const std::uint64_t cap = limits.extra_bytes > std::numeric_limits<std::uint64_t>::max() - mapped ? RLIM_INFINITY : mapped + limits.extra_bytes;
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw IsolationError(IsolationError::Reason::no_child, fmt::format("cannot make a pipe for the reader ({})", std::strerror(errno)));
@@ -121,26 +124,49 @@ std::string run_isolated(const std::function<std::string()>& work, const Isolati
   }
   if (pid == 0) {
     ::close(fds[0]);
-    child_main(fds[1], work, limits);
+    child_main(fds[1], work, cap);
   }
   ::close(fds[1]);
 
+  // Whatever ends the wait, a throw included (the reserve below can fail), the pipe is closed and
+  // the child ended and reaped: no process is left writing into a pipe nobody reads.
+  int status = 0;
+  bool reaped = false;
+  auto finish = [&](bool kill_child) {
+    if (reaped) return;
+    ::close(fds[0]);
+    if (kill_child) ::kill(pid, SIGKILL);
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    reaped = true;
+  };
+  struct Guard {
+    std::function<void()> on_exit;
+    ~Guard() { on_exit(); }
+  } guard{[&] { finish(true); }};
+
   using Clock = std::chrono::steady_clock;
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds));
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   constexpr std::size_t kHeader = 1 + sizeof(std::uint64_t);
   std::string received;
   bool reserved = false;
   char chunk[1 << 16];
-  bool timed_out = false;
+  bool timed_out = false, poll_failed = false;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    if (left <= 0) {
+    const auto now = Clock::now();
+    if (now >= deadline) {
       timed_out = true;
       break;
     }
+    // Rounded up: a wait rounded down would wake just before the deadline and end it early.
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now).count();
     pollfd p{fds[0], POLLIN, 0};
     const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1 << 30)));
     if (ready < 0 && errno == EINTR) continue;
+    if (ready < 0) {
+      poll_failed = true;
+      break;
+    }
     if (ready == 0) continue;  // the deadline check above ends the wait
     const ssize_t n = ::read(fds[0], chunk, sizeof chunk);
     if (n < 0 && errno == EINTR) continue;
@@ -155,13 +181,9 @@ std::string run_isolated(const std::function<std::string()>& work, const Isolati
       reserved = true;
     }
   }
-  ::close(fds[0]);
-  if (timed_out) ::kill(pid, SIGKILL);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timed_out)
-    throw IsolationError(IsolationError::Reason::timed_out, fmt::format("did not finish within {:g} s", limits.seconds));
+  finish(timed_out || poll_failed);
+  if (timed_out) throw IsolationError(IsolationError::Reason::timed_out, fmt::format("did not finish within {:g} s", seconds));
+  if (poll_failed) throw IsolationError(IsolationError::Reason::crashed, fmt::format("could not be waited for ({})", std::strerror(errno)));
 
   std::uint64_t size = 0;
   if (received.size() >= kHeader) std::memcpy(&size, received.data() + 1, sizeof size);
@@ -170,15 +192,16 @@ std::string run_isolated(const std::function<std::string()>& work, const Isolati
     // A child stopped by the address-space cap often dies in a C allocation rather than a throw.
     throw IsolationError(IsolationError::Reason::crashed, describe_status(status));
   }
-  std::string body = received.substr(kHeader);
-  switch (static_cast<Outcome>(received[0])) {
-    case Outcome::result: return body;
-    case Outcome::input_error: throw InputError(body);
-    case Outcome::invariant_error: throw InvariantError(body);
+  const auto outcome = static_cast<Outcome>(received[0]);
+  received.erase(0, kHeader);  // in place: no second copy of a result of hundreds of MB
+  switch (outcome) {
+    case Outcome::result: return received;
+    case Outcome::input_error: throw InputError(received);
+    case Outcome::invariant_error: throw InvariantError(received);
     case Outcome::out_of_memory:
       throw IsolationError(IsolationError::Reason::out_of_memory,
                            fmt::format("ran out of memory (allowed {:.1f} GiB more than slosh had)", static_cast<double>(limits.extra_bytes) / (1u << 30)));
-    case Outcome::other_error: throw IsolationError(IsolationError::Reason::crashed, fmt::format("failed: {}", body));
+    case Outcome::other_error: throw IsolationError(IsolationError::Reason::crashed, fmt::format("failed: {}", received));
   }
   throw IsolationError(IsolationError::Reason::crashed, "sent a result slosh cannot read");
 }

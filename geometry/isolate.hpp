@@ -13,6 +13,19 @@
 #include <stdexcept>
 #include <string>
 
+// Whether the child's address space is capped: not in sanitizer builds, whose shadow memory takes
+// terabytes of it. Tests of the cap read this.
+#if defined(__SANITIZE_ADDRESS__)
+#define SLOSH_ISOLATION_CAPS_ADDRESS_SPACE 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
+#define SLOSH_ISOLATION_CAPS_ADDRESS_SPACE 0
+#endif
+#endif
+#ifndef SLOSH_ISOLATION_CAPS_ADDRESS_SPACE
+#define SLOSH_ISOLATION_CAPS_ADDRESS_SPACE 1
+#endif
+
 namespace slosh::geometry {
 
 struct IsolationLimits {
@@ -24,7 +37,7 @@ struct IsolationLimits {
   // Address space (bytes) the child may add to what it inherits. assimp holds a mesh in about
   // 100 B per triangle and we copy it into doubles, so 8 GiB covers tens of millions of triangles;
   // the point is to stop a 300-byte file asking for 16 GB, not to police big meshes. Not applied
-  // in sanitizer builds, whose shadow memory is terabytes of address space.
+  // in sanitizer builds (SLOSH_ISOLATION_CAPS_ADDRESS_SPACE above).
   std::uint64_t extra_bytes = std::uint64_t{8} << 30;
 };
 

@@ -181,7 +181,8 @@ namespace {
 // lattice place (n = 0.81 n0, 10 of 12 neighbours), with nothing below it. Returns whether
 // free_surface calls it surface with wall contacts along the given directions (unit normals from
 // the particle to the wall, 0.5 l0 away).
-bool cut_below_is_surface(const std::vector<Vec<2>>& normals, double* n_ratio = nullptr, double* count_ratio = nullptr) {
+bool cut_below_is_surface(const std::vector<Vec<2>>& normals, double* n_ratio = nullptr, double* count_ratio = nullptr,
+                          double wall_distance_l0 = 0.5) {
   const double l0 = 0.01;
   ModelOptions o;
   o.l0 = l0;
@@ -197,7 +198,7 @@ bool cut_below_is_surface(const std::vector<Vec<2>>& normals, double* n_ratio = 
   WallContacts<2> contacts;
   contacts.resize(pts.size());
   for (auto& c : contacts.count) c = 0;
-  for (std::size_t c = 0; c < normals.size(); ++c) contacts.contact[0][c] = {normals[c].normalized(), 0.5 * l0, 0, 0};
+  for (std::size_t c = 0; c < normals.size(); ++c) contacts.contact[0][c] = {normals[c].normalized(), wall_distance_l0 * l0, 0, 0};
   contacts.count[0] = static_cast<std::uint8_t>(normals.size());
   std::vector<std::uint8_t> surface;
   free_surface<2>(model, pts, list, nullptr, &contacts, n, count, surface);
@@ -221,6 +222,8 @@ TEST_CASE("free surface: a deficit toward the walls is not the surface, the free
   // Two walls each partly toward the deficit, neither within 60 degrees of it: a corner's tip.
   CHECK_FALSE(cut_below_is_surface({Vec<2>(-0.9, -0.3), Vec<2>(0.9, -0.3)}));
   CHECK(cut_below_is_surface({Vec<2>(-0.9, -0.3)}));  // one of them alone is not
+  // A wall 1.5 l0 beyond the deficit leaves room for air: a crest under a roof stays surface.
+  CHECK(cut_below_is_surface({Vec<2>(0, -1)}, nullptr, nullptr, 1.5));
 }
 
 // A particle at the centre of a 9 x 9 lattice with some neighbours taken out (offsets in l0).

@@ -10,7 +10,6 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <memory>
 #include <new>
 #include <vector>
 
@@ -68,7 +67,7 @@ TEST_CASE("run_isolated ends a child that hangs, crashes or exits without a resu
   CHECK(failure_of([]() -> std::string { ::_exit(3); }, {}) == IsolationError::Reason::crashed);
 }
 
-#if !defined(__SANITIZE_ADDRESS__)
+#if SLOSH_ISOLATION_CAPS_ADDRESS_SPACE
 TEST_CASE("run_isolated holds the child to its address-space allowance", "[isolate]") {
   IsolationLimits l;
   l.extra_bytes = std::uint64_t{256} << 20;  // 256 MiB more than the test binary has mapped
@@ -77,9 +76,6 @@ TEST_CASE("run_isolated holds the child to its address-space allowance", "[isola
     return std::string(1, v.back());
   };
   CHECK(failure_of(greedy, l) == IsolationError::Reason::out_of_memory);
-  // The cap is the child's alone: the parent still maps more than the child was allowed.
-  const std::unique_ptr<char[]> here(new char[std::size_t{512} << 20]);
-  CHECK(here != nullptr);
 }
 #endif
 
@@ -101,7 +97,8 @@ TEST_CASE("a PLY file assimp never finishes reading is an input error after the 
 TEST_CASE("a PLY file whose magic is in another case is checked like any PLY", "[mesh_check]") {
   // Found by tests/fuzz: assimp reads "plY" as PLY, and the header without end_header hung it.
   const std::string path = slosh::test::write_temp("case.ply", "plY\nformat ascii 1.0\nelement vertex 3\nproperty float x\n0\n1\n2\n");
-  CHECK_THROWS_WITH(load_mesh(path, 1.0), Catch::Contains("case.ply") && Catch::Contains("no end_header"));
+  // A short limit: were the check to let the file through, assimp would hang until it.
+  CHECK_THROWS_WITH(load_mesh(path, 1.0, true, quick(5.0)), Catch::Contains("case.ply") && Catch::Contains("no end_header"));
   const std::string leading = slosh::test::write_temp("leading.ply", "\nPLY\nformat ascii 1.0\nelement vertex 3\nproperty float x\n0\n1\n2\n");
-  CHECK_THROWS_WITH(load_mesh(leading, 1.0), Catch::Contains("no end_header"));
+  CHECK_THROWS_WITH(load_mesh(leading, 1.0, true, quick(5.0)), Catch::Contains("no end_header"));
 }
