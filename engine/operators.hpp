@@ -61,10 +61,10 @@ void number_density(const Model<D>& model, const std::vector<Vec<D>>& pos, const
 // rose 15 % the next step as it returned. Both look along the deficit's direction -f_i,
 // f_i = sum_j w_ij r_ij (virtual points included):
 //  - not toward a wall: when -f_i lies within 60 degrees (kWallSideCos) of the direction to one of
-//    i's wall contacts within kWallSideReach, or has a component toward each of two or more of them (a corner's tip,
-//    where no virtual point lies), the missing support is the wall model's, not air's. A particle
-//    where the free surface meets a wall misses support upwards, at right angles to its wall, and
-//    stays surface (30 degrees of room for a meniscus).
+//    i's wall contacts within kWallSideReach, or has a component toward each of two or more of them
+//    (a corner's tip, where no virtual point lies), the missing support is the wall model's, not
+//    air's. A particle where the free surface meets a wall misses support upwards, at right angles
+//    to its wall, and stays surface (30 degrees of room for a meniscus).
 //  - an open cone: some fluid neighbour within re and within 45 degrees of -f_i (kOpenConeCos)
 //    means the deficit is a gap in the fluid, not its edge (the "umbrella" of Marrone et al. 2010).
 //    In the same tank, particles 0.14-0.26 m deep next to a gap left by the rearranging lattice
@@ -92,25 +92,26 @@ std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, 
       if (walls)
         for (int k = walls->begin(i); k < walls->end(i); ++k) f += walls->weight[k] * walls->offset[k];
       const double fn = f.norm();
-      bool toward_wall = false, into_every_wall = true;
-      const int wall_count = contacts ? contacts->count[i] : 0;
-      int walls_near = 0;
-      for (int c = 0; c < wall_count; ++c) {
-        if (contacts->contact[i][c].distance > kWallSideReach * model.l0) continue;
-        const double cosine = -f.dot(contacts->contact[i][c].normal);  // |normal| = 1; this is |f| cos
-        toward_wall = toward_wall || cosine >= kWallSideCos * fn;
-        into_every_wall = into_every_wall && cosine > 0.0;
-        ++walls_near;
-      }
-      toward_wall = toward_wall || (walls_near >= 2 && into_every_wall);
-      surface = fn >= asymmetry_limit && !toward_wall;
-      if (surface) {
-        bool gap = false;  // a fluid neighbour inside the cone around -f
-        for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double d, double) {
-          gap = gap || -r.dot(f) >= kOpenConeCos * d * fn;
-        });
-        surface = !gap;
-      }
+      // The deficit -f points at a wall within reach, or into each of two or more (a corner's tip).
+      auto toward_wall = [&] {
+        bool within_angle = false, into_every_wall = true;
+        int walls_near = 0;
+        for (int c = 0; contacts && c < contacts->count[i]; ++c) {
+          if (contacts->contact[i][c].distance > kWallSideReach * model.l0) continue;
+          const double cosine = -f.dot(contacts->contact[i][c].normal);  // |normal| = 1; this is |f| cos
+          within_angle = within_angle || cosine >= kWallSideCos * fn;
+          into_every_wall = into_every_wall && cosine > 0.0;
+          ++walls_near;
+        }
+        return within_angle || (walls_near >= 2 && into_every_wall);
+      };
+      // A fluid neighbour inside the cone around -f: a gap, not the edge.
+      auto gap = [&] {
+        bool found = false;
+        for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>& r, double d, double) { found = found || -r.dot(f) >= kOpenConeCos * d * fn; });
+        return found;
+      };
+      surface = fn >= asymmetry_limit && !toward_wall() && !gap();
     }
     is_surface[i] = surface ? 1 : 0;
     return surface ? 1 : 0;

@@ -20,9 +20,6 @@
 #include <limits>
 #include <new>
 
-#if SLOSH_ISOLATION_CAPS_ADDRESS_SPACE == 0
-#define SLOSH_SANITIZED_ADDRESS_SPACE 1
-#endif
 
 namespace slosh::geometry {
 namespace {
@@ -53,7 +50,7 @@ std::uint64_t mapped_bytes() {
 // cap: the address-space limit (bytes), worked out by the parent before the fork, so that the
 // child of a multithreaded process does no file reading or locale work of its own before work().
 [[noreturn]] void child_main(int fd, const std::function<std::string()>& work, std::uint64_t cap) {
-#ifndef SLOSH_SANITIZED_ADDRESS_SPACE
+#if SLOSH_ISOLATION_CAPS_ADDRESS_SPACE
   // A fault in the reader ends the child at once: handlers the parent installed for its own faults
   // (a test framework's, say) are not the child's to run. Sanitizer builds keep theirs, which
   // print where the reader failed before the child exits.
