@@ -9,10 +9,12 @@ namespace {
 // Lattice points exactly l0/2 from a wall are kept; this absorbs the round-off of the lattice sum.
 constexpr double kSeedClearanceSlack = 1e-6;  // fraction of l0
 // Near a wall that is not aligned with the lattice, a lattice point closer than l0/2 is kept when
-// at least half of its l0-cell lies in the fluid (sampled on kCellSamples^D points), but never
-// closer than kSeedMinClearance l0 (the guard band). Dropping every such point instead leaves a
-// void of about l0/2 along a sloped wall: in the 45-degree tank at l0 = 0.02 m the column then
-// slumped by 4.5 cm (the tank is only 0.2 m wide at the water line).
+// at least half of its l0-cell lies in the fluid (sampled on kCellSamples^D points); one closer
+// than kSeedMinClearance l0 (the guard band) moves out to the band's edge. Dropping every such
+// point instead leaves a void of about l0/2 along a sloped wall: in the 45-degree tank at
+// l0 = 0.02 m the column then slumped by 4.5 cm (the tank is only 0.2 m wide at the water line).
+// Dropping only the band's points still left 1.07 % of the 30-degree tank's water unseeded, and
+// its level fell 1.5 cm as the fluid closed that gap (error 5 % at the floor, l0 = 0.01 m).
 constexpr int kCellSamples = 4;
 constexpr double kSeedMinClearance = 0.25;  // fraction of l0
 }  // namespace
@@ -92,6 +94,28 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     return true;
   };
   const double keep_out = 0.5 * l0 * (1.0 - kSeedClearanceSlack);
+  const double guard = kSeedMinClearance * l0;
+  auto nearest_within = [&](const Vec<D>& q, double radius, geometry::WallCandidate& best) {
+    bool found = false;
+    geometry::WallCandidate c[1];
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (walls.query_within(w, to3<D>(q), radius, c) > 0 && (!found || c[0].distance < best.distance)) {
+        best = c[0];
+        found = true;
+      }
+    return found;
+  };
+  auto move_out_of_guard_band = [&](Vec<D>& q) {
+    geometry::WallCandidate c;
+    if (!nearest_within(q, guard, c)) return true;
+    const Vec<D> foot = from3<D>(c.point);
+    const Vec<D> away = c.distance > kSeedClearanceSlack * l0 ? Vec<D>((q - foot) / c.distance) : from3<D>(c.face_normal);
+    const Vec<D> moved = foot + guard * (1.0 + kSeedClearanceSlack) * away;
+    if (nearest_within(moved, guard, c) || !in_region(moved)) return false;
+    if (region.kind != FluidRegion::Kind::box && up.dot(moved) > region.level_at(moved[0])) return false;
+    q = moved;
+    return true;
+  };
   std::vector<Vec<D>> points;
   geometry::WallCandidate near[1];
   for (long flat = 0; flat < total; ++flat) {
@@ -116,10 +140,6 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     for (std::size_t w = 0; w < walls.size() && !too_close; ++w)
       too_close = walls.query_within(w, to3<D>(p), keep_out, near) > 0;
     if (too_close) {
-      bool in_guard_band = false;
-      for (std::size_t w = 0; w < walls.size() && !in_guard_band; ++w)
-        in_guard_band = walls.query_within(w, to3<D>(p), kSeedMinClearance * l0, near) > 0;
-      if (in_guard_band) continue;
       // Fraction of the point's cell inside the tank (and below the fill height).
       int inside = 0, total_samples = 0;
       const int kz = D == 3 ? kCellSamples : 1;
@@ -135,6 +155,10 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
             if (in_region(q)) ++inside;
           }
       if (2 * inside < total_samples) continue;
+      // A point in the guard band still stands for its cell's fluid: it moves out to the band's
+      // edge along the normal of its nearest wall, and is dropped only where that lands it in
+      // another wall's band (the tip of an acute corner) or outside.
+      if (!move_out_of_guard_band(p)) continue;
     }
     points.push_back(p);
   }

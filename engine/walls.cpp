@@ -27,6 +27,14 @@ constexpr int kCandidatesPerWall = 48;
 // particle where a wall meets the free surface reaches above the water line, and the pressures
 // extrapolated there drive a slow instability from the tank's top corners.
 constexpr double kMirrorSupportFraction = 0.5;
+// Two contacts meet in an acute corner when the fluid's wedge between them is narrower than 80
+// degrees: their normals then differ by more than 100 degrees. A right-angled corner (a box
+// tank's, faceting noise included) keeps the mirror test; the 45- and 30-degree corners of the
+// paper's tanks and the 15-degree wedge skip it.
+const double kAcuteCornerCos = std::cos(100.0 * M_PI / 180.0);
+// Below this fraction of a lattice site's kernel sum a mirror's Shepard average of the fluid
+// velocity is not formed (it would divide by nearly nothing).
+constexpr double kMirrorSupportFloor = 1e-6;
 
 struct TaggedCandidate {
   geometry::WallCandidate c;
@@ -478,6 +486,13 @@ class GStoP final : public WallModel<D> {
       const int first = out.offsets[i];
       int k = first;
       const auto& cs = contacts.contact[i];
+      // In an acute corner the mirror test does not apply: the fluid there is itself a thin wedge,
+      // so the mirror images, even reflected through both walls, find little support and most of
+      // the stamp would be dropped. The tip particle then lacks up to two thirds of its number
+      // density and its pressure swings by 10^4 Pa a step (see kAcuteCornerCos).
+      bool acute_corner = false;
+      for (int c = 0; c < contacts.count[i]; ++c)
+        for (int e = 0; e < c; ++e) acute_corner = acute_corner || cs[c].normal.dot(cs[e].normal) < kAcuteCornerCos;
       Vec<D> u_wall[kMaxContacts];
       for (int c = 0; c < contacts.count[i]; ++c) {
         const Vec<D>& nh = cs[c].normal;
@@ -585,7 +600,7 @@ class GStoP final : public WallModel<D> {
       k = first;
       for (int p = 0; p < m; ++p) {
         const double total = at(sums.support, p);
-        if (total < support_needed) continue;
+        if (total < support_needed && !acute_corner) continue;
         const int from = first + p;
         if (k != from) {
           out.offset[k] = out.offset[from];
@@ -594,8 +609,11 @@ class GStoP final : public WallModel<D> {
           out.pressure_offset[k] = out.pressure_offset[from];
           out.contact[k] = out.contact[from];
         }
-        Vec<D> u_fluid;
-        for (int a = 0; a < D; ++a) u_fluid[a] = at(sums.u[a], p) / total;
+        // An acute corner's point may keep a mirror with no fluid around it: it then takes i's
+        // own velocity, as the nearest fluid there is.
+        Vec<D> u_fluid = velocities[i];
+        if (total > kMirrorSupportFloor * (1.0 + model.n0))
+          for (int a = 0; a < D; ++a) u_fluid[a] = at(sums.u[a], p) / total;
         out.velocity[k] = 2.0 * u_wall[out.contact[k]] - u_fluid;
         ++k;
       }

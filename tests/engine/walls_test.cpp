@@ -405,3 +405,48 @@ TEST_CASE("reused wall contacts stay within twice the distance moved of exact qu
   CHECK(after.queries == pts.size());
   CHECK(worst > 0.0);  // a facet did switch, so the bound was exercised (measured: 0.008 l0 here)
 }
+
+TEST_CASE("G-StoP gives the particles in an acute corner's tip nearly their full number density", "[walls]") {
+  // The left corner (30 degrees) of the paper's triangular tank, filled with the square lattice
+  // the seed places there. A particle near the tip has two contacts and most of its support
+  // behind the walls; without virtual points there its n falls far below n0, and its pressure
+  // then swings from step to step (docs/decisions.md, "Walls").
+  // Each wall's layered stamp continues a lattice aligned with that wall, so where two walls meet
+  // at 30 degrees the stamps neither tile nor continue the fluid's square lattice: these particles
+  // read 0.85-0.94 n0 with the stamp. Without its points in the tip (the mirror test applied
+  // there) the tip particle reads 0.35 n0 and the next one 0.80 n0.
+  constexpr double kTipDensityTolerance = 0.2;
+  ModelOptions o;
+  o.l0 = 0.01;
+  o.reference_packing = Packing::lattice;  // the stamp continues the square lattice
+  const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.4);
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_polygon({Vec<2>(0, 0), Vec<2>(1.6, 0), Vec<2>(0.8, 0.46188)}, true)), true);
+  const double l0 = o.l0, c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  std::vector<Vec<2>> pts;
+  for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < 20; ++i) {
+      const Vec<2> q((i + 0.5) * l0, (j + 0.5) * l0);
+      if (q.x() * s30 - q.y() * c30 > 0.25 * l0) pts.push_back(q);  // inside, clear of the slope's guard band
+    }
+  WallContacts<2> contacts;
+  contacts.resize(pts.size());
+  contacts.invalidate();
+  update_contacts(walls, model, pts, contacts);
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  VirtualPoints<2> vp;
+  make_wall_model<2>("gstop")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
+  int tips = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (contacts.count[i] < 2 || pts[i].x() > 4.0 * l0) continue;
+    ++tips;
+    double n = 0;
+    for (int s = list.begin(i); s < list.end(i); ++s)
+      n += kernel_weight((pts[static_cast<std::size_t>(list.index[s])] - pts[i]).norm(), model.re);
+    double n_fluid = n;
+    for (int k = vp.begin(i); k < vp.end(i); ++k) n += vp.weight[k];
+    INFO("particle at " << pts[i].transpose() / l0 << " l0: n_fluid / n0 = " << n_fluid / model.n0 << ", n / n0 = " << n / model.n0);
+    CHECK(n / model.n0 == Approx(1.0).margin(kTipDensityTolerance));
+  }
+  CHECK(tips >= 2);
+}

@@ -139,10 +139,14 @@ TEST_CASE("seeding fills a sloped tank to its volume: the 30-degree tank's parti
   // Water 0.4 m deep in the triangle (floor 1.6 m, apex 0.46188 m): a trapezoid of area
   // (1.6 + w) / 2 * 0.4 with w = 1.6 (1 - 0.4 / 0.46188) at the water line. Each particle stands for
   // l0^2. Along the slopes a lattice point is kept when most of its cell is inside, which balances
-  // on average; what stays missing is at most the guard band (no point within l0/4 of a wall):
-  // 0.25 l0 times the wet slope length, 2 x 0.4 / sin 30 = 1.6 m, i.e. 1.1 % of the area. (Dropping
-  // every point within l0/2, the earlier rule, left 2.2 % unseeded: measured 0.3548 m^2.)
-  const double kSeedVolumeTolerance = 0.25 * 0.01 * 1.6 / (0.5 * (1.6 + 1.6 * (1.0 - 0.4 / 0.46188)) * 0.4);
+  // on average; a kept point within the guard band (l0/4) moves out to it instead of being dropped.
+  // What may stay missing is a few cells where the fluid region's corners are (the two acute tips,
+  // where a moved point would land in the other wall's band, and the two water-line corners):
+  // kSeedCornerCells cells at each of the four. (Dropping the guard band's points, the previous
+  // rule, left 1.07 % unseeded, 0.25 l0 along the 1.6 m of wet slope; dropping every point within
+  // l0/2, the rule before, 2.2 %.)
+  constexpr double kSeedCornerCells = 4.0;
+  const double kSeedVolumeTolerance = 4.0 * kSeedCornerCells * 0.01 * 0.01 / (0.5 * (1.6 + 1.6 * (1.0 - 0.4 / 0.46188)) * 0.4);
   std::string text = R"(format = 1
 dimension = 2
 [simulation]
