@@ -40,6 +40,27 @@ void run_solver(Solver& solver, const Eigen::SparseMatrix<double, Eigen::RowMajo
   result.converged = solver.info() == Eigen::Success;
 }
 
+// One V-cycle of the AMG hierarchy as Eigen's BiCGSTAB preconditioner (the interface of Eigen's
+// IdentityPreconditioner). The hierarchy is built by the caller, on the symmetric part of the
+// matrix: the mirror model's (ERP) matrix differs from a symmetric one only in its wall rows, so the
+// V-cycle of its symmetric part is as good an approximate inverse as it is for CG's matrices.
+class AmgCycle {
+ public:
+  void use(const AmgPreconditioner* amg) { amg_ = amg; }
+  template <typename M> AmgCycle& analyzePattern(const M&) { return *this; }
+  template <typename M> AmgCycle& factorize(const M&) { return *this; }
+  template <typename M> AmgCycle& compute(const M&) { return *this; }
+  Eigen::VectorXd solve(const Eigen::VectorXd& r) const {
+    Eigen::VectorXd z;
+    amg_->apply(r, z);
+    return z;
+  }
+  Eigen::ComputationInfo info() const { return amg_ ? Eigen::Success : Eigen::InvalidInput; }
+
+ private:
+  const AmgPreconditioner* amg_ = nullptr;
+};
+
 }  // namespace
 
 template <int D>
@@ -151,40 +172,61 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     const bool use_cg = o.solver == PpeSolver::cg || (o.solver == PpeSolver::automatic && result.symmetric);
     result.used_cg = use_cg;
     Preconditioner pre = o.preconditioner;
-    if (pre == Preconditioner::automatic) pre = use_cg ? Preconditioner::amg : Preconditioner::incomplete_lu;
-    if (pre == Preconditioner::amg && !use_cg) pre = Preconditioner::incomplete_lu;  // the V-cycle is built for CG's symmetric matrices
+    // AMG for both solvers (measured: docs/validation.md, "ERP's solve with AMG"); BiCGSTAB's
+    // V-cycle is that of the matrix's symmetric part.
+    if (pre == Preconditioner::automatic) pre = Preconditioner::amg;
     const Eigen::VectorXd guess = x_;
+    // The hierarchy for this step's matrix S (A itself for CG): a full build for new unknowns or
+    // after amg_reuse_steps, else the last build's with a new fine smoother. nullptr: S could not
+    // be handled (the solve then runs unpreconditioned and is retried below if it fails).
+    bool fresh = false;
+    auto prepare_amg = [&](const SpMat& S) -> const AmgPreconditioner* {
+      Stopwatch setup;
+      const bool same_unknowns = !amg_stale_ && amg_particles_ == particle_of_;
+      fresh = !same_unknowns || amg_age_ + 1 >= o.amg_reuse_steps;
+      const bool ok = fresh ? amg_.build(S) : amg_.refresh(S);
+      amg_stale_ = !ok;
+      if (fresh) {
+        amg_particles_ = particle_of_;
+        amg_age_ = 0;
+      } else {
+        ++amg_age_;
+      }
+      result.setup_seconds += setup.seconds();
+      if (!ok) return nullptr;
+      result.amg_levels = amg_.levels();
+      return &amg_;
+    };
+    // A kept hierarchy that needs far more iterations than its build did has drifted from the matrix.
+    auto judge_amg = [&](int iterations) {
+      if (fresh) amg_build_iterations_ = iterations;
+      else if (iterations > kAmgRebuildIterationRatio * std::max(amg_build_iterations_, 1)) amg_stale_ = true;
+    };
     auto solve_with = [&](Preconditioner p) {
       x_ = guess;
       if (use_cg && (p == Preconditioner::jacobi || p == Preconditioner::amg)) {
-        const AmgPreconditioner* m_inv = nullptr;
-        bool fresh = false;
-        if (p == Preconditioner::amg) {
-          Stopwatch setup;
-          const bool same_unknowns = !amg_stale_ && amg_particles_ == particle_of_;
-          fresh = !same_unknowns || amg_age_ + 1 >= o.amg_reuse_steps;
-          const bool ok = fresh ? amg_.build(A_) : amg_.refresh(A_);
-          if (ok) {
-            m_inv = &amg_;
-            result.amg_levels = amg_.levels();
-          }
-          amg_stale_ = !ok;
-          if (fresh) {
-            amg_particles_ = particle_of_;
-            amg_age_ = 0;
-          } else {
-            ++amg_age_;
-          }
-          result.setup_seconds += setup.seconds();
-        }
+        const AmgPreconditioner* m_inv = p == Preconditioner::amg ? prepare_amg(A_) : nullptr;
         const CgSummary cg = conjugate_gradient(A_, b_, x_, o.ppe_tolerance, o.ppe_max_iterations, m_inv, cg_work_);
-        if (p == Preconditioner::amg) {
-          if (fresh) amg_build_iterations_ = cg.iterations;
-          else if (cg.iterations > kAmgRebuildIterationRatio * std::max(amg_build_iterations_, 1)) amg_stale_ = true;
-        }
+        if (p == Preconditioner::amg) judge_amg(cg.iterations);
         result.iterations = cg.iterations;
         result.residual = cg.residual;
         result.converged = cg.converged;
+      } else if (!use_cg && p == Preconditioner::amg) {
+        {
+          Stopwatch setup;
+          SpMat transposed = A_.transpose();
+          symmetric_part_ = 0.5 * (A_ + transposed);
+          result.setup_seconds += setup.seconds();
+        }
+        const AmgPreconditioner* m_inv = prepare_amg(symmetric_part_);
+        if (m_inv == nullptr) {
+          result.converged = false;  // retried below with ILU
+          return;
+        }
+        Eigen::BiCGSTAB<SpMat, AmgCycle> s;
+        s.preconditioner().use(m_inv);
+        run_solver(s, A_, b_, x_, o, result);
+        judge_amg(result.iterations);
       } else if (use_cg && p == Preconditioner::incomplete_cholesky) {
         Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper, Eigen::IncompleteCholesky<double>> s;
         run_solver(s, A_, b_, x_, o, result);

@@ -4,8 +4,8 @@
 // with P = 0 on free-surface particles (Dirichlet) and the wall's virtual points entering through
 // their pressures P_k = P_source + offset (Neumann for G-StoP: a known value, moved to the right).
 // The matrix is assembled as A = -lap (positive definite for the standard Laplacian), in
-// compressed rows reused from step to step, and solved with Eigen's CG (symmetric) or BiCGSTAB,
-// warm-started from the previous pressure.
+// compressed rows reused from step to step, and solved with CG (symmetric) or Eigen's BiCGSTAB,
+// both preconditioned by AMG by default and warm-started from the previous pressure.
 #include "engine/amg.hpp"
 #include "engine/model.hpp"
 #include "engine/neighbours.hpp"
@@ -51,6 +51,7 @@ class PressureSolver {
 
  private:
   Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> symmetric_part_;  // (A + A^T) / 2, BiCGSTAB's AMG is built on it
   Eigen::VectorXd b_, x_;
   std::vector<int> row_of_;  // particle -> row, -1 on the free surface
   std::vector<int> particle_of_;

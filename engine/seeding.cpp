@@ -3,6 +3,8 @@
 #include "core/error.hpp"
 
 #include <cmath>
+#include <map>
+#include <utility>
 
 namespace slosh::engine {
 namespace {
@@ -16,6 +18,8 @@ constexpr double kSeedClearanceSlack = 1e-6;  // fraction of l0
 // Dropping only the band's points still left 1.07 % of the 30-degree tank's water unseeded, and
 // its level fell 1.5 cm as the fluid closed that gap (error 5 % at the floor, l0 = 0.01 m).
 constexpr int kCellSamples = 4;
+// A lattice point this close to a wall (fraction of l0) lies on it, to round-off.
+constexpr double kOnWallRatio = 1e-9;
 constexpr double kSeedMinClearance = 0.25;  // fraction of l0
 }  // namespace
 
@@ -95,15 +99,24 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   };
   const double keep_out = 0.5 * l0 * (1.0 - kSeedClearanceSlack);
   const double guard = kSeedMinClearance * l0;
+  std::size_t best_wall = 0;  // the wall of nearest_within's last answer
   auto nearest_within = [&](const Vec<D>& q, double radius, geometry::WallCandidate& best) {
     bool found = false;
     geometry::WallCandidate c[1];
     for (std::size_t w = 0; w < walls.size(); ++w)
       if (walls.query_within(w, to3<D>(q), radius, c) > 0 && (!found || c[0].distance < best.distance)) {
         best = c[0];
+        best_wall = w;
         found = true;
       }
     return found;
+  };
+  // Where a point may stand once it leaves the guard band: in the fluid, below the fill, clear of
+  // every wall's band.
+  auto may_stand_at = [&](const Vec<D>& q) {
+    geometry::WallCandidate c;
+    if (nearest_within(q, guard, c) || !in_region(q)) return false;
+    return region.kind == FluidRegion::Kind::box || up.dot(q) <= region.level_at(q[0]);
   };
   auto move_out_of_guard_band = [&](Vec<D>& q) {
     geometry::WallCandidate c;
@@ -111,10 +124,28 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     const Vec<D> foot = from3<D>(c.point);
     const Vec<D> away = c.distance > kSeedClearanceSlack * l0 ? Vec<D>((q - foot) / c.distance) : from3<D>(c.face_normal);
     const Vec<D> moved = foot + guard * (1.0 + kSeedClearanceSlack) * away;
-    if (nearest_within(moved, guard, c) || !in_region(moved)) return false;
-    if (region.kind != FluidRegion::Kind::box && up.dot(moved) > region.level_at(moved[0])) return false;
+    if (!may_stand_at(moved)) return false;
     q = moved;
     return true;
+  };
+  // A lattice point on a wall (a slope through lattice points, as at 45 degrees) has exactly half
+  // its cell in the fluid, and round-off decides which side the inside test and the face normal
+  // put it on: the 45-degree tank kept 26 of the 40 on one slope and 1 of the 40 on the other,
+  // and its level fell 0.75 cm. Every other such point of each wall primitive is kept, moved out
+  // to the band's edge on whichever side is fluid, so that together they stand for their half cells.
+  std::map<std::pair<std::size_t, int>, int> on_wall_seen;
+  auto seed_on_wall = [&](Vec<D>& q, const geometry::WallCandidate& on, std::size_t wall) {
+    const int seen = on_wall_seen[{wall, on.primitive}]++;
+    if (seen % 2 != 0) return false;
+    const Vec<D> foot = from3<D>(on.point), normal = from3<D>(on.face_normal);
+    const double first = (seen / 2) % 2 == 0 ? 1.0 : -1.0;  // a baffle with fluid on both sides gets both
+    for (double side : {first, -first}) {
+      const Vec<D> moved = foot + side * guard * (1.0 + kSeedClearanceSlack) * normal;
+      if (!may_stand_at(moved)) continue;
+      q = moved;
+      return true;
+    }
+    return false;
   };
   std::vector<Vec<D>> points;
   geometry::WallCandidate near[1];
@@ -129,6 +160,11 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
     if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
+    geometry::WallCandidate on;
+    if (nearest_within(p, kOnWallRatio * l0, on)) {
+      if (seed_on_wall(p, on, best_wall)) points.push_back(p);
+      continue;
+    }
     const bool inside = in_region(p);
     if (!inside) {
       if (region.kind == FluidRegion::Kind::box)

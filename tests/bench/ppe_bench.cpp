@@ -28,6 +28,7 @@ constexpr PpeCase kPpeCases[] = {
     {"cg+incomplete_cholesky", PpeSolver::cg, Preconditioner::incomplete_cholesky},
     {"bicgstab+jacobi", PpeSolver::bicgstab, Preconditioner::jacobi},
     {"bicgstab+incomplete_lu", PpeSolver::bicgstab, Preconditioner::incomplete_lu},
+    {"bicgstab+amg", PpeSolver::bicgstab, Preconditioner::amg},
 };
 
 // With a relative tolerance above 1 the hydrostatic guess is already accepted (its residual is

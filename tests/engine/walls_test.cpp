@@ -1,4 +1,5 @@
 #include "engine/operators.hpp"
+#include "engine/ppe.hpp"
 #include "engine/walls.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/primitives.hpp"
@@ -449,4 +450,73 @@ TEST_CASE("G-StoP gives the particles in an acute corner's tip nearly their full
     CHECK(n / model.n0 == Approx(1.0).margin(kTipDensityTolerance));
   }
   CHECK(tips >= 2);
+}
+
+TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees with ILU", "[walls][ppe]") {
+  // The mirror model couples a wall row to the mirrored particles' own unknowns. Its matrix need
+  // not be symmetric (a pair is mirrored in one particle's row and not in the other's when their
+  // contacts differ in order or in which facets merge into one plane), so the engine solves it with
+  // BiCGSTAB, which takes the V-cycle of the matrix's symmetric part as its preconditioner
+  // (engine/ppe.cpp). It must reach the same pressure as the incomplete-LU pairing. (Here the
+  // matrix is symmetric to round-off, 3e-9 relative: the pairs that would break it carry no weight.) Both stop at the relative residual model.ppe_tolerance (1e-8); the
+  // matrix's condition number at this size (a few hundred) leaves their pressures within
+  // kSolverAgreement of each other.
+  constexpr double kSolverAgreement = 1e-5;  // fraction of the floor's rho g h
+  // The bottom 0.1 m of the paper's 30-degree tank, both acute corners included; 1,400 unknowns
+  // give the hierarchy more than its coarsest level.
+  ModelOptions o;
+  o.l0 = 0.01;
+  o.wall_model = "erp";
+  Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.1);
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_polygon({Vec<2>(0, 0), Vec<2>(1.6, 0), Vec<2>(0.8, 0.46188)}, true)), true);
+  // The lattice is jittered by up to 0.1 l0, as a running tank's particles are.
+  const double c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-0.001, 0.001);  // m
+  std::vector<Vec<2>> pts;
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 160; ++i) {
+      const Vec<2> q((i + 0.5) * 0.01 + jitter(rng), (j + 0.5) * 0.01 + jitter(rng));
+      if (std::min(q.x(), 1.6 - q.x()) * s30 - q.y() * c30 > 0.25 * 0.01 && q.y() > 0.25 * 0.01) pts.push_back(q);
+    }
+  WallContacts<2> contacts;
+  contacts.resize(pts.size());
+  contacts.invalidate();
+  update_contacts(walls, model, pts, contacts);
+  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  VirtualPoints<2> vp;
+  make_wall_model<2>("erp")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
+  std::vector<double> n;
+  std::vector<int> count;
+  number_density<2>(model, pts, list, &vp, n, count);
+  std::vector<std::uint8_t> surface(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) surface[i] = pts[i].y() > 0.09;  // the top row
+  // A compressed bottom half (n 1 % above n0) gives the PPE a non-trivial source.
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].y() < 0.05) n[i] *= 1.01;
+  const std::vector<double> divergence(pts.size(), 0.0);
+  const double rho_g_h = 1000.0 * 9.81 * 0.1, dt = 1e-3;  // Pa, s
+  std::vector<double> by[2];
+  const Preconditioner kinds[2] = {Preconditioner::incomplete_lu, Preconditioner::amg};
+  for (int k = 0; k < 2; ++k) {
+    model.options.preconditioner = kinds[k];
+    PressureSolver<2> solver;
+    by[k].assign(pts.size(), 0.0);
+    const PpeResult r = solver.solve(model, dt, pts, list, vp, surface, n, divergence, nullptr, nullptr, by[k]);
+    INFO("preconditioner " << k << ": " << r.iterations << " iterations, residual " << r.residual);
+    REQUIRE(!r.symmetric);
+    REQUIRE(!r.used_cg);
+    REQUIRE(r.converged);
+    REQUIRE(!r.retried);
+    if (k == 1) CHECK(r.amg_levels >= 2);
+  }
+  double largest = 0.0, difference = 0.0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    largest = std::max(largest, std::abs(by[0][i]));
+    difference = std::max(difference, std::abs(by[0][i] - by[1][i]));
+  }
+  INFO("largest pressure " << largest << " Pa, largest difference " << difference << " Pa");
+  CHECK(largest > 0.1 * rho_g_h);
+  CHECK(difference < kSolverAgreement * rho_g_h);
 }

@@ -4,6 +4,7 @@
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 using namespace slosh;
 
@@ -135,22 +136,28 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
   }
 }
 
-TEST_CASE("seeding fills a sloped tank to its volume: the 30-degree tank's particles cover its water area", "[scene]") {
-  // Water 0.4 m deep in the triangle (floor 1.6 m, apex 0.46188 m): a trapezoid of area
-  // (1.6 + w) / 2 * 0.4 with w = 1.6 (1 - 0.4 / 0.46188) at the water line. Each particle stands for
-  // l0^2. Along the slopes a lattice point is kept when most of its cell is inside, which balances
-  // on average; a kept point within the guard band (l0/4) moves out to it instead of being dropped.
-  // What may stay missing is a few cells where the fluid region's corners are (the two acute tips,
-  // where a moved point would land in the other wall's band, and the two water-line corners):
-  // kSeedCornerCells cells at each of the four. (Dropping the guard band's points, the previous
-  // rule, left 1.07 % unseeded, 0.25 l0 along the 1.6 m of wet slope; dropping every point within
-  // l0/2, the rule before, 2.2 %.)
+TEST_CASE("seeding fills a sloped tank to its volume: the 30- and 45-degree tanks' particles cover their water", "[scene]") {
+  // Water 0.4 m deep in an isosceles triangle (floor F, apex height H): a trapezoid of area
+  // (F + w) / 2 * 0.4 with w = F (1 - 0.4 / H) at the water line. Each particle stands for l0^2.
+  // Along the slopes a lattice point is kept when most of its cell is inside, which balances on
+  // average; a kept point within the guard band (l0/4) moves out to it instead of being dropped,
+  // and of the points lying on a slope (every 45-degree slope through the lattice's sites) every
+  // other one is kept. What may stay missing is a few cells where the fluid region's corners are
+  // (the two acute tips, where a moved point would land in the other wall's band, and the two
+  // water-line corners): kSeedCornerCells cells at each of the four. (Dropping the guard band's
+  // points, the previous rule, left 1.07 % of the 30-degree tank unseeded, 0.25 l0 along its 1.6 m
+  // of wet slope; dropping every point within l0/2, the rule before, 2.2 %. Leaving the on-slope
+  // points to round-off kept 27 of the 45-degree tank's 80: 0.54 % unseeded.)
   constexpr double kSeedCornerCells = 4.0;
-  const double kSeedVolumeTolerance = 4.0 * kSeedCornerCells * 0.01 * 0.01 / (0.5 * (1.6 + 1.6 * (1.0 - 0.4 / 0.46188)) * 0.4);
-  std::string text = R"(format = 1
+  const double l0 = 0.01;  // m
+  struct Tank {
+    double floor, apex;  // m
+  };
+  for (const Tank tank : {Tank{1.6, 0.46188}, Tank{1.0, 0.5}}) {
+    const std::string text = fmt::format(R"(format = 1
 dimension = 2
 [simulation]
-l0 = 0.01
+l0 = {:.6f}
 end_time = 0.1
 [fluid]
 [fluid.region]
@@ -158,13 +165,16 @@ kind = "tank"
 fill_height = 0.4
 [[walls]]
 shape = "polygon"
-vertices = [[0.0, 0.0], [1.6, 0.0], [0.8, 0.46188]]
-)";
-  const scene::Scene s = scene::load_scene(test::write_temp("slope.toml", text));
-  const scene::Setup<2> setup = scene::build_setup<2>(s);
-  const double w = 1.6 * (1.0 - 0.4 / 0.46188);
-  const double area = 0.5 * (1.6 + w) * 0.4;
-  const double seeded = static_cast<double>(setup.particles.size()) * 0.01 * 0.01;
-  INFO("seeded " << seeded << " m^2 of " << area << " m^2");
-  CHECK(std::abs(seeded - area) / area < kSeedVolumeTolerance);
+vertices = [[0.0, 0.0], [{:.6f}, 0.0], [{:.6f}, {:.6f}]]
+)",
+                                         l0, tank.floor, 0.5 * tank.floor, tank.apex);
+    const scene::Scene s = scene::load_scene(test::write_temp("slope.toml", text));
+    const scene::Setup<2> setup = scene::build_setup<2>(s);
+    const double w = tank.floor * (1.0 - 0.4 / tank.apex);
+    const double area = 0.5 * (tank.floor + w) * 0.4;
+    const double seeded = static_cast<double>(setup.particles.size()) * l0 * l0;
+    const double tolerance = 4.0 * kSeedCornerCells * l0 * l0 / area;
+    INFO("floor " << tank.floor << " m: seeded " << seeded << " m^2 of " << area << " m^2");
+    CHECK(std::abs(seeded - area) / area < tolerance);
+  }
 }
