@@ -148,7 +148,6 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     return false;
   };
   std::vector<Vec<D>> points;
-  geometry::WallCandidate near[1];
   for (long flat = 0; flat < total; ++flat) {
     long rest = flat / static_cast<long>(basis.size());
     const Vec<D>& fraction = basis[static_cast<std::size_t>(flat % static_cast<long>(basis.size()))];
@@ -160,9 +159,11 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
     if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
-    geometry::WallCandidate on;
-    if (nearest_within(p, kOnWallRatio * l0, on)) {
-      if (seed_on_wall(p, on, best_wall)) points.push_back(p);
+    // One query per lattice point: its nearest wall within l0/2, if any.
+    geometry::WallCandidate nearest;
+    const bool too_close = nearest_within(p, keep_out, nearest);
+    if (too_close && nearest.distance <= kOnWallRatio * l0) {
+      if (seed_on_wall(p, nearest, best_wall)) points.push_back(p);
       continue;
     }
     const bool inside = in_region(p);
@@ -172,9 +173,6 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
                                      p[0], p[1], D == 3 ? fmt::format(", {:.4g}", p[D - 1]) : std::string()));
       continue;
     }
-    bool too_close = false;
-    for (std::size_t w = 0; w < walls.size() && !too_close; ++w)
-      too_close = walls.query_within(w, to3<D>(p), keep_out, near) > 0;
     if (too_close) {
       // Fraction of the point's cell inside the tank (and below the fill height).
       int inside = 0, total_samples = 0;
