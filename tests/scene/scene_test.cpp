@@ -144,11 +144,12 @@ TEST_CASE("seeding fills a sloped tank to its volume: the 30- and 45-degree tank
   // and of the points lying on a slope (every 45-degree slope through the lattice's sites) every
   // other one is kept. What may stay missing is a few cells where the fluid region's corners are
   // (the two acute tips, where a moved point would land in the other wall's band, and the two
-  // water-line corners): kSeedCornerCells cells at each of the four. (Dropping the guard band's
+  // water-line corners): kSeedCornerCells cells at each of the four (the 30-degree tank misses 0.7
+  // cells in all at l0 = 0.01 m, the 45-degree one none). (Dropping the guard band's
   // points, the previous rule, left 1.07 % of the 30-degree tank unseeded, 0.25 l0 along its 1.6 m
   // of wet slope; dropping every point within l0/2, the rule before, 2.2 %. Leaving the on-slope
   // points to round-off kept 27 of the 45-degree tank's 80: 0.54 % unseeded.)
-  constexpr double kSeedCornerCells = 4.0;
+  constexpr double kSeedCornerCells = 2.0;
   const double l0 = 0.01;  // m
   struct Tank {
     double floor, apex;  // m
