@@ -99,53 +99,46 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   };
   const double keep_out = 0.5 * l0 * (1.0 - kSeedClearanceSlack);
   const double guard = kSeedMinClearance * l0;
-  std::size_t best_wall = 0;  // the wall of nearest_within's last answer
+  // The nearest wall point within radius of q over all walls: its wall's index, or -1 if none.
   auto nearest_within = [&](const Vec<D>& q, double radius, geometry::WallCandidate& best) {
-    bool found = false;
+    int wall = -1;
     geometry::WallCandidate c[1];
     for (std::size_t w = 0; w < walls.size(); ++w)
-      if (walls.query_within(w, to3<D>(q), radius, c) > 0 && (!found || c[0].distance < best.distance)) {
+      if (walls.query_within(w, to3<D>(q), radius, c) > 0 && (wall < 0 || c[0].distance < best.distance)) {
         best = c[0];
-        best_wall = w;
-        found = true;
+        wall = static_cast<int>(w);
       }
-    return found;
+    return wall;
   };
-  // Where a point may stand once it leaves the guard band: in the fluid, below the fill, clear of
-  // every wall's band.
-  auto may_stand_at = [&](const Vec<D>& q) {
+  // q moved to the guard band's edge from the wall point foot along the unit vector dir, if it may
+  // stand there: in the fluid, below the fill, clear of every wall's band.
+  auto stand_off = [&](Vec<D>& q, const Vec<D>& foot, const Vec<D>& dir) {
+    const Vec<D> moved = foot + guard * (1.0 + kSeedClearanceSlack) * dir;
     geometry::WallCandidate c;
-    if (nearest_within(q, guard, c) || !in_region(q)) return false;
-    return region.kind == FluidRegion::Kind::box || up.dot(q) <= region.level_at(q[0]);
+    if (nearest_within(moved, guard, c) >= 0 || !in_region(moved)) return false;
+    if (region.kind != FluidRegion::Kind::box && up.dot(moved) > region.level_at(moved[0])) return false;
+    q = moved;
+    return true;
   };
   auto move_out_of_guard_band = [&](Vec<D>& q) {
     geometry::WallCandidate c;
-    if (!nearest_within(q, guard, c)) return true;
+    if (nearest_within(q, guard, c) < 0) return true;
     const Vec<D> foot = from3<D>(c.point);
     const Vec<D> away = c.distance > kSeedClearanceSlack * l0 ? Vec<D>((q - foot) / c.distance) : from3<D>(c.face_normal);
-    const Vec<D> moved = foot + guard * (1.0 + kSeedClearanceSlack) * away;
-    if (!may_stand_at(moved)) return false;
-    q = moved;
-    return true;
+    return stand_off(q, foot, away);
   };
   // A lattice point on a wall (a slope through lattice points, as at 45 degrees) has exactly half
   // its cell in the fluid, and round-off decides which side the inside test and the face normal
   // put it on: the 45-degree tank kept 26 of the 40 on one slope and 1 of the 40 on the other,
   // and its level fell 0.75 cm. Every other such point of each wall primitive is kept, moved out
   // to the band's edge on whichever side is fluid, so that together they stand for their half cells.
-  std::map<std::pair<std::size_t, int>, int> on_wall_seen;
-  auto seed_on_wall = [&](Vec<D>& q, const geometry::WallCandidate& on, std::size_t wall) {
+  std::map<std::pair<int, int>, int> on_wall_seen;
+  auto seed_on_wall = [&](Vec<D>& q, const geometry::WallCandidate& on, int wall) {
     const int seen = on_wall_seen[{wall, on.primitive}]++;
     if (seen % 2 != 0) return false;
     const Vec<D> foot = from3<D>(on.point), normal = from3<D>(on.face_normal);
     const double first = (seen / 2) % 2 == 0 ? 1.0 : -1.0;  // a baffle with fluid on both sides gets both
-    for (double side : {first, -first}) {
-      const Vec<D> moved = foot + side * guard * (1.0 + kSeedClearanceSlack) * normal;
-      if (!may_stand_at(moved)) continue;
-      q = moved;
-      return true;
-    }
-    return false;
+    return stand_off(q, foot, first * normal) || stand_off(q, foot, -first * normal);
   };
   std::vector<Vec<D>> points;
   for (long flat = 0; flat < total; ++flat) {
@@ -161,9 +154,10 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
     // One query per lattice point: its nearest wall within l0/2, if any.
     geometry::WallCandidate nearest;
-    const bool too_close = nearest_within(p, keep_out, nearest);
+    const int nearest_wall = nearest_within(p, keep_out, nearest);
+    const bool too_close = nearest_wall >= 0;
     if (too_close && nearest.distance <= kOnWallRatio * l0) {
-      if (seed_on_wall(p, nearest, best_wall)) points.push_back(p);
+      if (seed_on_wall(p, nearest, nearest_wall)) points.push_back(p);
       continue;
     }
     const bool inside = in_region(p);

@@ -190,6 +190,33 @@ HalfTank half_tank(const std::string& wall_model) {
   return t;
 }
 
+// What a wall model needs for fixed particles at rest: their contacts, their neighbour list and
+// the model's virtual points.
+struct WallState {
+  WallContacts<2> contacts;
+  NeighbourList list;
+  VirtualPoints<2> vp;
+};
+
+WallState wall_state(const std::string& wall_model, const Model<2>& model, const WallSet<2>& walls,
+                     const std::vector<Vec<2>>& pts) {
+  WallState w;
+  w.contacts.resize(pts.size());
+  w.contacts.invalidate();
+  update_contacts(walls, model, pts, w.contacts);
+  w.list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+  make_wall_model<2>(wall_model)->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), w.list,
+                                        w.contacts, w.vp);
+  return w;
+}
+
+// The paper's 30-degree corner tank (floor 1.6 m, apex 0.46188 m).
+WallSet<2> paper_30_tank() {
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_polygon({Vec<2>(0, 0), Vec<2>(1.6, 0), Vec<2>(0.8, 0.46188)}, true)), true);
+  return walls;
+}
+
 }  // namespace
 
 // Contract for every registered wall model: virtual points carry the hydrostatic extension of
@@ -421,8 +448,7 @@ TEST_CASE("G-StoP gives the particles in an acute corner's tip nearly their full
   o.l0 = 0.01;
   o.reference_packing = Packing::lattice;  // the stamp continues the square lattice
   const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.4);
-  WallSet<2> walls;
-  walls.add("tank", geo::make_segment_index(geo::make_polygon({Vec<2>(0, 0), Vec<2>(1.6, 0), Vec<2>(0.8, 0.46188)}, true)), true);
+  const WallSet<2> walls = paper_30_tank();
   const double l0 = o.l0, c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
   std::vector<Vec<2>> pts;
   for (int j = 0; j < 8; ++j)
@@ -430,13 +456,7 @@ TEST_CASE("G-StoP gives the particles in an acute corner's tip nearly their full
       const Vec<2> q((i + 0.5) * l0, (j + 0.5) * l0);
       if (q.x() * s30 - q.y() * c30 > 0.25 * l0) pts.push_back(q);  // inside, clear of the slope's guard band
     }
-  WallContacts<2> contacts;
-  contacts.resize(pts.size());
-  contacts.invalidate();
-  update_contacts(walls, model, pts, contacts);
-  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
-  VirtualPoints<2> vp;
-  make_wall_model<2>("gstop")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
+  const auto [contacts, list, vp] = wall_state("gstop", model, walls, pts);
   int tips = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (contacts.count[i] < 2 || pts[i].x() > 4.0 * l0) continue;
@@ -468,8 +488,7 @@ TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees 
   o.l0 = 0.01;
   o.wall_model = "erp";
   Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>(0, -9.81), 0.1);
-  WallSet<2> walls;
-  walls.add("tank", geo::make_segment_index(geo::make_polygon({Vec<2>(0, 0), Vec<2>(1.6, 0), Vec<2>(0.8, 0.46188)}, true)), true);
+  const WallSet<2> walls = paper_30_tank();
   // The lattice is jittered by up to 0.1 l0, as a running tank's particles are.
   const double c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
   std::mt19937 rng(11);
@@ -480,13 +499,7 @@ TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees 
       const Vec<2> q((i + 0.5) * 0.01 + jitter(rng), (j + 0.5) * 0.01 + jitter(rng));
       if (std::min(q.x(), 1.6 - q.x()) * s30 - q.y() * c30 > 0.25 * 0.01 && q.y() > 0.25 * 0.01) pts.push_back(q);
     }
-  WallContacts<2> contacts;
-  contacts.resize(pts.size());
-  contacts.invalidate();
-  update_contacts(walls, model, pts, contacts);
-  const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
-  VirtualPoints<2> vp;
-  make_wall_model<2>("erp")->build(model, walls, pts, std::vector<Vec<2>>(pts.size(), Vec<2>::Zero()), list, contacts, vp);
+  const auto [contacts, list, vp] = wall_state("erp", model, walls, pts);
   std::vector<double> n;
   std::vector<int> count;
   number_density<2>(model, pts, list, &vp, n, count);
