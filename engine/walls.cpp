@@ -19,14 +19,23 @@ const double kSameWallCos = std::cos(25.0 * M_PI / 180.0);
 constexpr double kPlaneToleranceRatio = 1e-9;
 // Candidates kept per wall and per query; more than enough for meshes a few times finer than l0.
 constexpr int kCandidatesPerWall = 48;
-// A virtual point stands for fluid mirrored through the wall, so it is placed only where its mirror
-// image lies in fluid: where the kernel sum over i and its neighbours at the mirror point reaches
-// this fraction of its value at a site of a full lattice (1 + n0). On a lattice the ratio is about
-// 0.77 or more inside the fluid and on the free surface row (truncation of the neighbour list
+// A virtual point stands for fluid mirrored through the wall, so it counts only as far as its mirror
+// image lies in fluid. The support s of a mirror point is the kernel sum over i and its neighbours
+// there, as a fraction of its value at a site of a full lattice (1 + n0). On a lattice s is about
+// 0.77 or more inside the fluid and on the free-surface row (truncation of the neighbour list
 // included), and about 0.23 one layer above the free surface. Without the rule the stamp of a
 // particle where a wall meets the free surface reaches above the water line, and the pressures
 // extrapolated there drive a slow instability from the tank's top corners.
-constexpr double kMirrorSupportFraction = 0.5;
+// The point's weight is faded in over s in [kMirrorFadeLow, kMirrorFadeHigh] (a smoothstep), not
+// switched at one threshold: a switch made the stamp's weight jump whenever a mirror's support
+// crossed it, which it does as particles near the water line drift by round-off, and every jump
+// was a one-step pulse of the number density. In the 90-degree tank at rest (l0 = 0.01 m) those
+// pulses gave the floor force dipoles of 3-6 % of the water's weight every 10-16 steps after 3 s
+// (144 steps of [3, 5] s beyond 60 N/m; 1 with the fade). The band lies between the two lattice
+// values: a point inside the fluid (s >= 0.77) keeps its full weight, one a layer above the water
+// line (s = 0.23) keeps 1.6 % of it.
+constexpr double kMirrorFadeLow = 0.2;
+constexpr double kMirrorFadeHigh = 0.6;
 // Two contacts meet in an acute corner when the fluid's wedge between them is narrower than 80
 // degrees: their normals then differ by more than 100 degrees. A right-angled corner (a box
 // tank's, faceting noise included) keeps the mirror test; the 45- and 30-degree corners of the
@@ -35,6 +44,13 @@ const double kAcuteCornerCos = std::cos(100.0 * M_PI / 180.0);
 // Below this fraction of a lattice site's kernel sum a mirror's Shepard average of the fluid
 // velocity is not formed (it would divide by nearly nothing).
 constexpr double kMirrorSupportFloor = 1e-6;
+
+// The weight factor of a G-StoP point whose mirror has support s (see kMirrorFadeLow): 0 up to
+// kMirrorFadeLow, 1 from kMirrorFadeHigh, C1-continuous between.
+double mirror_fade(double s) {
+  const double t = std::clamp((s - kMirrorFadeLow) / (kMirrorFadeHigh - kMirrorFadeLow), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
 
 struct TaggedCandidate {
   geometry::WallCandidate c;
@@ -480,7 +496,6 @@ class GStoP final : public WallModel<D> {
       }
       return slots;
     });
-    const double support_needed = kMirrorSupportFraction * (1.0 + model.n0);
     parallel_for(n, [&](std::size_t i) {
       // 1. The stamp points within re and not behind a nearer contact's plane, with their mirrors.
       const int first = out.offsets[i];
@@ -537,7 +552,7 @@ class GStoP final : public WallModel<D> {
         return;
       }
       // 2. The kernel sum at every mirror point, in one pass over i's neighbours: its total is the
-      // support test, and with the velocities it is the Shepard average of the fluid velocity
+      // support that fades the point in, and with the velocities it is the Shepard average of the fluid velocity
       // there (eq. 36, normalised as eq. 25). Squared distances, no square root; the inner loop
       // runs over the points, contiguous, so it vectorises.
       // The points are taken two at a time (GCC vector types: SSE2 on x86-64, scalar code where a
@@ -594,13 +609,14 @@ class GStoP final : public WallModel<D> {
           if constexpr (D == 3) u2[h] += w * v2;
         }
       }
-      // 3. Keep the points whose mirror lies in fluid, in order, with the no-slip velocity: the
-      // mean of u_k and u(r_k') is u_wall.
+      // 3. Keep the points whose mirror lies in fluid, in order, their weights faded by the
+      // support, with the no-slip velocity: the mean of u_k and u(r_k') is u_wall.
       auto at = [](const std::vector<V2>& v, int p) { return v[static_cast<std::size_t>(p / 2)][p % 2]; };
       k = first;
       for (int p = 0; p < m; ++p) {
         const double total = at(sums.support, p);
-        if (total < support_needed && !acute_corner) continue;
+        const double fade = acute_corner ? 1.0 : mirror_fade(total / (1.0 + model.n0));
+        if (fade <= 0.0) continue;
         const int from = first + p;
         if (k != from) {
           out.offset[k] = out.offset[from];
@@ -615,6 +631,7 @@ class GStoP final : public WallModel<D> {
         if (total > kMirrorSupportFloor * (1.0 + model.n0))
           for (int a = 0; a < D; ++a) u_fluid[a] = at(sums.u[a], p) / total;
         out.velocity[k] = 2.0 * u_wall[out.contact[k]] - u_fluid;
+        out.weight[k] *= fade;
         ++k;
       }
       out.count[i] = k - first;

@@ -162,7 +162,7 @@ struct VirtualPoints {
   std::vector<int> count;
   std::vector<Vec<D>> offset;          // m, r_k - r_i
   std::vector<Vec<D>> mirror;          // m, r_k' - r_i: where the fluid velocity is sampled (eq. 35)
-  std::vector<double> weight;          // w(|r_k - r_i|)
+  std::vector<double> weight;          // w(|r_k - r_i|), times G-StoP's support fade (walls.cpp, kMirrorFadeLow)
   std::vector<int> source;             // -1: the pressure comes from i itself; else from fluid particle j
   std::vector<double> pressure_offset;  // Pa, P_k = P_source + pressure_offset
   std::vector<Vec<D>> velocity;        // m/s, u_k
@@ -197,7 +197,7 @@ class WallModel {
   virtual int points_per_contact(const Model<D>& model) const = 0;
   // Places the virtual points of every particle at positions, with their pressure offsets and
   // their no-slip velocities from the fluid velocities (eq. 34-36). One pass: G-StoP's mirror
-  // support test and its Shepard velocity are the same kernel sum.
+  // support (which fades a point in) and its Shepard velocity are the same kernel sum.
   virtual void build(const Model<D>& model, const WallSet<D>& walls, const std::vector<Vec<D>>& positions,
                      const std::vector<Vec<D>>& velocities, const NeighbourList& list, const WallContacts<D>& contacts,
                      VirtualPoints<D>& out) const = 0;

@@ -472,6 +472,41 @@ TEST_CASE("G-StoP gives the particles in an acute corner's tip nearly their full
   CHECK(tips >= 2);
 }
 
+TEST_CASE("G-StoP's stamp at the water line changes continuously as its particle moves", "[walls]") {
+  // The particle where the water line meets the left wall of a tank at rest rises by l0 in 200
+  // steps of l0/200, the rest of the lattice fixed. Its stamp rides with it, so the mirrors of the
+  // stamp's upper points leave the fluid: their support falls from about 0.77 to 0.23 of a full
+  // lattice site's. Each point's weight fades with that support, so the wall's share of n_i changes
+  // by 0.002 n0 at most per step. Switched at one support threshold (the rule before), it jumped by
+  // points' whole weights, 0.19 n0 at once in this sweep, and every such jump was a one-step pulse
+  // in the number density (walls.cpp, kMirrorFadeLow).
+  constexpr int kSteps = 200;
+  constexpr double kLargestStepChange = 0.005;  // of n0 per l0/200: 2.4x the fade's largest, 1/37 of the switch's jump
+  auto [model, walls, pts, contacts0, list0] = half_tank("gstop");
+  const double l0 = model.l0;
+  std::size_t corner = 0;  // the top row's particle at the left wall
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].x() < l0 && pts[i].y() > pts[corner].y() - 1e-12 && (pts[i].y() > pts[corner].y() + 1e-12 || pts[i].x() < pts[corner].x()))
+      corner = i;
+  REQUIRE(pts[corner].x() == Approx(0.5 * l0));
+  const Vec<2> start = pts[corner];
+  double previous = -1.0, first = 0.0, last = 0.0, largest = 0.0;
+  for (int s = 0; s <= kSteps; ++s) {
+    pts[corner] = start + Vec<2>(0.0, s * l0 / kSteps);
+    const auto [contacts, list, vp] = wall_state("gstop", model, walls, pts);
+    double n_wall = 0.0;
+    for (int k = vp.begin(corner); k < vp.end(corner); ++k) n_wall += vp.weight[k];
+    n_wall /= model.n0;
+    if (s == 0) first = n_wall;
+    if (previous >= 0.0) largest = std::max(largest, std::abs(n_wall - previous));
+    previous = last = n_wall;
+  }
+  INFO("wall share of n_i: " << first << " n0 at the start, " << last << " n0 one l0 higher; largest change in one step "
+                             << largest << " n0");
+  CHECK(first - last > 0.05);  // the sweep does take the stamp out of the fluid
+  CHECK(largest < kLargestStepChange);
+}
+
 TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees with ILU", "[walls][ppe]") {
   // The mirror model couples a wall row to the mirrored particles' own unknowns. Its matrix need
   // not be symmetric (a pair is mirrored in one particle's row and not in the other's when their
