@@ -8,6 +8,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_library(slosh_render
   gl_context.cpp
+  gl_load.cpp
   gl_util.cpp
   camera.cpp
   colormap.cpp
@@ -24,4 +25,6 @@ add_library(slosh_render
 )
 target_link_libraries(slosh_render
   PUBLIC slosh_output slosh_core Eigen3::Eigen
-  PRIVATE PkgConfig::OSMESA PNG::PNG JPEG::JPEG toml11::toml11)
+  PRIVATE PNG::PNG JPEG::JPEG toml11::toml11 ${CMAKE_DL_LIBS})
+# OSMesa's header only: the library is opened at run time (gl_context.cpp).
+target_include_directories(slosh_render PRIVATE ${OSMESA_INCLUDE_DIRS})

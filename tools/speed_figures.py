@@ -204,8 +204,9 @@ def main():
 
     if "memory" in only:
         # The whole process at one size, and the cost of each further particle: the slope of peak
-        # resident memory over three sizes (the program and its libraries, about 67 MB resident
-        # before a scene is read, are in the first figure and not in the slope).
+        # resident memory over three sizes (the program and its libraries, about 18 MB resident
+        # before a scene is read since OSMesa is opened only to render, are in the first figure
+        # and not in the slope).
         sizes = {}
         for l0 in (0.0125, 0.01, 0.008):
             s = run(args, "hydrostatic-90-3d.toml", os.path.join(args.out, f"memory-3d-{l0}"), [f"simulation.l0={l0}", "simulation.end_time=0.005"], 2, timed=True)

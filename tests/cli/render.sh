@@ -13,8 +13,15 @@ check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
 "$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/run" -q \
   --set simulation.l0=0.04 --set simulation.end_time=0.05 --set output.frame_interval=0.02 || { echo "FAIL run"; exit 1; }
 
+# OSMesa (and the LLVM behind it) is opened by the renderer, not at start: a run that renders
+# nothing never loads it (the dynamic loader's own log names every library it maps).
+LD_DEBUG=files "$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/plain" -q \
+  --set simulation.l0=0.04 --set simulation.end_time=0.01 2> "$work/ld-run.log" >/dev/null
+check "a run without rendering does not load OSMesa" 'grep -q "file=" "$work/ld-run.log" && ! grep -q "libOSMesa" "$work/ld-run.log"'
+
 # The default: every frame into RUN/render/frame-NNNNNN.png.
-"$slosh" render "$work/run" -q
+LD_DEBUG=files "$slosh" render "$work/run" -q 2> "$work/ld-render.log"
+check "render opens OSMesa" 'grep -q "file=libOSMesa" "$work/ld-render.log"'
 check "default render writes frame-000000.png" '[ -s "$work/run/render/frame-000000.png" ]'
 check "one PNG per frame" '[ "$(ls "$work/run/render" | grep -c "^frame-[0-9]\{6\}\.png$")" -ge 3 ]'
 check "PNG signature" '[ "$(head -c 8 "$work/run/render/frame-000000.png" | od -An -tx1 | tr -d " \n")" = "89504e470d0a1a0a" ]'
