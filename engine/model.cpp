@@ -107,10 +107,14 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   lattice_constants<D>(m.l0, m.re, sc_n0, sc_count, sc_lambda);
   const bool close_packed = options.reference_packing == Packing::close_packed ||
                             (options.reference_packing == Packing::automatic && D == 2);
+  double cp_n0 = 0.0, cp_count = 0.0, cp_lambda = 0.0;
+  close_packed_constants<D>(m.l0, m.re, cp_n0, cp_count, cp_lambda);
   if (close_packed)
-    close_packed_constants<D>(m.l0, m.re, m.n0, m.count0, m.lambda);
+    m.n0 = cp_n0, m.count0 = cp_count, m.lambda = cp_lambda;
   else
     m.n0 = sc_n0, m.count0 = sc_count, m.lambda = sc_lambda;
+  m.seed_n0 = options.seed_packing == Packing::close_packed ? cp_n0 : sc_n0;
+  m.source_n0 = m.n0;
 
   m.laplacian_scale = 2.0 * D / (m.lambda * m.n0);
   m.surface_asymmetry0 = flat_surface_asymmetry<D>(m.l0, m.re);

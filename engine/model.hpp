@@ -14,6 +14,11 @@ struct Model {
   double re = 0;         // m, effective radius
   double list_radius = 0;  // m, neighbour-list radius re + skin
   double n0 = 0;         // particle number density of a full lattice (eq. 5), of the reference packing
+  double seed_n0 = 0;    // the same of the packing the fluid is seeded on
+  // The number density the PPE's source (eq. 12) holds the fluid at this step: it moves from
+  // seed_n0 to n0 over options.reference_ramp_time (Simulation::step), so that a seed denser than
+  // the reference is not squeezed out in one step.
+  double source_n0 = 0;
   double count0 = 0;     // N0, neighbour count of a full lattice (eq. 20)
   double lambda = 0;     // m^2, eq. 9 on the full lattice
   double surface_asymmetry0 = 0;  // m, |sum r_ij w_ij| of a particle on a flat free surface of the lattice

@@ -18,6 +18,8 @@ void validate(const ModelOptions& m, const FluidOptions& f) {
   require(finite(m.neighbour_skin) && m.neighbour_skin >= 0.0 && m.neighbour_skin <= 2.0, "model.neighbour_skin", "must lie in [0, 2] (units of l0)", m.neighbour_skin);
   require(finite(m.wall_reuse_distance) && m.wall_reuse_distance >= 0.0 && m.wall_reuse_distance <= 0.5, "model.wall_reuse_distance",
           "must lie in [0, 0.5] (units of l0; 0 queries the walls every time)", m.wall_reuse_distance);
+  require(finite(m.reference_ramp_time) && m.reference_ramp_time >= 0.0, "model.reference_ramp_time",
+          "must be >= 0 s (0 holds the reference density from the first step)", m.reference_ramp_time);
   require(m.reorder_interval >= 0, "model.reorder_interval", "must be >= 0 (steps between particle sorts; 0 never sorts)", m.reorder_interval);
   require(finite(m.courant) && m.courant > 0.0 && m.courant <= 1.0, "model.courant", "the Courant number must lie in (0, 1]; the paper uses 0.2", m.courant);
   require(finite(m.dt_max) && m.dt_max >= 0.0, "simulation.dt_max", "must be >= 0 s (0 picks the gravity-wave bound)", m.dt_max);

@@ -41,6 +41,15 @@ struct ModelOptions {
   // close packing starts at the reference density but leaves gaps of up to one spacing along walls
   // that its rows do not fit (1.5 % of the particles missing in the 2D tank at l0 = 0.01 m).
   Packing seed_packing = Packing::lattice;
+  // s: the PPE's number-density source moves its target from the seed's n0 to the reference's over
+  // this time (a smoothstep), starting at t = 0. The square seed is 1.3 % denser than the 2D
+  // close-packed reference; held at the reference from the first step, the density term (rho/dt^2)
+  // squeezed it in one step: the 90-degree tank's floor read 5.7 rho g h after step 1, the
+  // 30-degree tank's 15 rho g h (l0 = 0.01 m). 0 (the default, as every validated figure was
+  // measured): the reference from the first step. A ramp removes the spike, but the seed still has
+  // to expand by 1.3 % and the tank rings as it does unless the ramp is slow (2 s: docs/validation.md,
+  // "The stamp's fade and what is left of the jitter").
+  double reference_ramp_time = 0.0;
   // Steps between sorts of the particles along a Morton (Z-order) curve of neighbour cells, so
   // that neighbours sit close in memory; 0 never sorts. Physical results do not depend on it
   // (tested to round-off); the order of sums does.

@@ -73,7 +73,7 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   Stopwatch watch;
   const std::size_t n = pos.size();
   const ModelOptions& o = model.options;
-  const double rho = model.fluid.density, n0 = model.n0, scale = model.laplacian_scale;
+  const double rho = model.fluid.density, n0 = model.source_n0, scale = model.laplacian_scale;
 
   // Unknowns: every particle not on the free surface that has a fluid neighbour within re (a row
   // without one would be empty: such a particle is held at P = 0 like the surface).

@@ -232,6 +232,11 @@ StepReport Simulation<D>::step(double dt_limit) {
     }
     divergence(model_, o.divergence, pos, list_, &virtual_, C_, vel, divergence_);
   }
+  {
+    const double ramp = o.reference_ramp_time;
+    const double s = ramp > 0.0 ? std::clamp((time_ + dt) / ramp, 0.0, 1.0) : 1.0;
+    model_.source_n0 = model_.seed_n0 + (model_.n0 - model_.seed_n0) * s * s * (3.0 - 2.0 * s);
+  }
   report.ppe = ppe_.solve(model_, dt, pos, list_, virtual_, particles_.is_surface, particles_.number_density,
                           divergence_, Lp, Cp, particles_.pressure);
   times_.ppe_assembly += report.ppe.assembly_seconds;

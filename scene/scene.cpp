@@ -392,6 +392,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       o.reference_packing = rp == "lattice" ? engine::Packing::lattice : rp == "close_packed" ? engine::Packing::close_packed : engine::Packing::automatic;
     }
     o.seed_packing = m.choice("seed_packing", "lattice", {"lattice", "close_packed"}) == "lattice" ? engine::Packing::lattice : engine::Packing::close_packed;
+    o.reference_ramp_time = m.number("reference_ramp_time", o.reference_ramp_time);
     o.viscous_dt_ratio = m.number("viscous_dt_ratio", o.viscous_dt_ratio);
     o.viscosity = m.boolean("viscosity", o.viscosity);
     o.collision = m.boolean("collision", o.collision);

@@ -154,3 +154,23 @@ TEST_CASE("physics terms switched off still give a stable tank at rest", "[slow]
   CHECK(r.finite);
   CHECK(r.max_speed < 0.05);
 }
+
+// The square seed is denser than the 2D close-packed reference (1.3 %). Held at the reference from
+// the first step, the PPE's density term (rho/dt^2) squeezes it in that step: the small tank's
+// largest pressure after step 1 is 2.97 rho g h. With model.reference_ramp_time the source's target
+// moves from the seed's density to the reference's, and the first step stays at 1.75 rho g h (what
+// remains is the start from rest of the wall terms, with the lattice reference as well).
+TEST_CASE("the reference ramp keeps the first step from squeezing the square seed", "[hydrostatic]") {
+  constexpr double kFirstStepPeak = 2.0;  // rho g h: 1.14x the ramped start, 0.67x the squeezed one
+  const double rho_g_h = 1000.0 * 9.81 * 0.2;
+  auto first_step_peak = [&](const std::string& ramp) {
+    const RunResult r = run_small_tank("[model]\nreference_ramp_time = " + ramp + "\n", 1);
+    double peak = 0.0;
+    for (double p : r.final_pressures) peak = std::max(peak, p);
+    return peak / rho_g_h;
+  };
+  const double ramped = first_step_peak("0.5"), squeezed = first_step_peak("0.0");
+  INFO("largest pressure after step 1: " << ramped << " rho g h with the ramp, " << squeezed << " without");
+  CHECK(ramped < kFirstStepPeak);
+  CHECK(squeezed > kFirstStepPeak);  // the case the ramp is for: the default start does squeeze
+}
