@@ -44,8 +44,8 @@ struct ModelOptions {
   // s: the PPE's number-density source moves its target from the seed's n0 to the reference's over
   // this time (a smoothstep), starting at t = 0. The square seed is 1.3 % denser than the 2D
   // close-packed reference; held at the reference from the first step, the density term (rho/dt^2)
-  // squeezed it in one step: the 90-degree tank's floor read 5.7 rho g h after step 1, the
-  // 30-degree tank's 15 rho g h (l0 = 0.01 m). 0 (the default, as every validated figure was
+  // squeezed it in one step: the 90-degree tank's floor read 6.7 rho g h after step 1, the
+  // 30-degree tank's 15.7 rho g h (l0 = 0.01 m). 0 (the default, as every validated figure was
   // measured): the reference from the first step. A ramp removes the spike, but the seed still has
   // to expand by 1.3 % and the tank rings as it does unless the ramp is slow (2 s: docs/validation.md,
   // "The stamp's fade and what is left of the jitter").
