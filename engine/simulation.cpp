@@ -234,8 +234,8 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   {
     const double ramp = o.reference_ramp_time;
-    const double s = ramp > 0.0 ? std::clamp((time_ + dt) / ramp, 0.0, 1.0) : 1.0;
-    model_.source_n0 = model_.seed_n0 + (model_.n0 - model_.seed_n0) * s * s * (3.0 - 2.0 * s);
+    const double s = ramp > 0.0 ? smoothstep((time_ + dt) / ramp) : 1.0;
+    model_.source_n0 = model_.seed_n0 + (model_.n0 - model_.seed_n0) * s;
   }
   report.ppe = ppe_.solve(model_, dt, pos, list_, virtual_, particles_.is_surface, particles_.number_density,
                           divergence_, Lp, Cp, particles_.pressure);

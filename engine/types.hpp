@@ -28,6 +28,13 @@ inline double kernel_weight_squared(double r2, double re2) {
   return s * s * s;
 }
 
+// The cubic smoothstep 3t^2 - 2t^3 of t clamped to [0, 1]: 0 up to 0, 1 from 1, C1 between. The
+// blends that must not jump (G-StoP's support fade, the reference ramp) use it.
+inline double smoothstep(double t) {
+  t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  return t * t * (3.0 - 2.0 * t);
+}
+
 // Lift a D-vector to 3D (z = 0 in 2D) and back, for geometry queries and output.
 template <int D>
 inline Eigen::Vector3d to3(const Vec<D>& v) {

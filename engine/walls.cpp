@@ -47,10 +47,7 @@ constexpr double kMirrorSupportFloor = 1e-6;
 
 // The weight factor of a G-StoP point whose mirror has support s (see kMirrorFadeLow): 0 up to
 // kMirrorFadeLow, 1 from kMirrorFadeHigh, C1-continuous between.
-double mirror_fade(double s) {
-  const double t = std::clamp((s - kMirrorFadeLow) / (kMirrorFadeHigh - kMirrorFadeLow), 0.0, 1.0);
-  return t * t * (3.0 - 2.0 * t);
-}
+double mirror_fade(double s) { return smoothstep((s - kMirrorFadeLow) / (kMirrorFadeHigh - kMirrorFadeLow)); }
 
 struct TaggedCandidate {
   geometry::WallCandidate c;

@@ -79,7 +79,6 @@ SLOSH_GL_FUNCTIONS(SLOSH_GL_DECLARE)
 // Fills every pointer above through lookup (OSMesaGetProcAddress) with a context current. Throws
 // InputError naming the first function the library does not provide.
 void load_gl_functions(void* (*lookup)(const char* name));
-bool gl_functions_loaded();
 
 // "4.5 (Core Profile) Mesa 22.3.6, llvmpipe (...)", from the current context.
 std::string gl_description();

@@ -10,10 +10,6 @@ namespace slosh::render {
 SLOSH_GL_FUNCTIONS(SLOSH_GL_DEFINE)
 #undef SLOSH_GL_DEFINE
 
-namespace {
-bool loaded = false;
-}  // namespace
-
 void load_gl_functions(void* (*lookup)(const char* name)) {
 #define SLOSH_GL_LOAD(type, name)                                                                                \
   name = reinterpret_cast<type>(lookup(#name));                                                                \
@@ -22,10 +18,7 @@ void load_gl_functions(void* (*lookup)(const char* name)) {
                                  "Mesa, which provides an OpenGL 4.5 core context)", #name));
   SLOSH_GL_FUNCTIONS(SLOSH_GL_LOAD)
 #undef SLOSH_GL_LOAD
-  loaded = true;
 }
-
-bool gl_functions_loaded() { return loaded; }
 
 std::string gl_description() {
   const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
