@@ -74,6 +74,99 @@ void parallel_blocks(std::size_t n, std::size_t blocks, F&& body) {
   }
 }
 
+// A team: the threads of one parallel region that stays open across many loops (the PPE's
+// conjugate gradient and its V-cycles). Each loop of an iterative solve is short (a sweep over 40k
+// rows takes about 0.5 ms on one core), and opening and closing a region for each one costs about
+// twice a barrier: measured on this project's 2-vCPU machine with passive waiting, 14 us for an
+// empty region against 7 us for a barrier. So the solve opens one region and its loops end in a
+// barrier instead. Each thread holds its own Team (its id) and runs the same code, so every thread
+// meets every barrier; the scalars a loop reduces are summed by every thread from the same
+// partials in block order, so all threads hold the same bits and take the same branches.
+//
+// A Team of size 1 runs everything on the calling thread and never waits: the same code serves a
+// solve too small for a second thread.
+class Team {
+ public:
+  // partials: two arrays of kMaxBlocks shared by the team (a reduction writes one while a slow
+  // thread may still be reading the other, from the reduction before).
+  Team(std::size_t id, std::size_t size, std::array<std::array<double, kMaxBlocks>, 2>* partials)
+      : id_(id), size_(size), partials_(partials) {}
+  std::size_t id() const { return id_; }
+  std::size_t size() const { return size_; }
+  bool lead() const { return id_ == 0; }
+  void sync() const {
+    if (size_ > 1) {
+#pragma omp barrier
+    }
+  }
+
+  // body(i) for i in [0, n), gather form, contiguous shares; serial on the lead below min_parallel.
+  template <class F>
+  void rows(std::size_t n, std::size_t min_parallel, F&& body) const {
+    if (size_ > 1 && n >= min_parallel) {
+      const BlockRange r = block_range(n, size_, id_);
+      for (std::size_t i = r.begin; i < r.end; ++i) body(i);
+    } else if (lead()) {
+      for (std::size_t i = 0; i < n; ++i) body(i);
+    }
+    sync();
+  }
+  // body(b, begin, end) for the `blocks` static blocks of [0, n): block b on thread b mod size, as
+  // parallel_blocks deals them; serial on the lead below min_parallel or with one block.
+  template <class F>
+  void blocks(std::size_t n, std::size_t blocks, std::size_t min_parallel, F&& body) const {
+    const bool parallel = size_ > 1 && n >= min_parallel && blocks > 1;
+    if (parallel || lead()) {
+      for (std::size_t b = parallel ? id_ : 0; b < blocks; b += parallel ? size_ : 1) {
+        const BlockRange r = block_range(n, blocks, b);
+        body(b, r.begin, r.end);
+      }
+    }
+    sync();
+  }
+  // The sum over blocks of block_sum(b, begin, end), in block order, on every thread.
+  template <class F>
+  double sum(std::size_t n, std::size_t blocks, std::size_t min_parallel, F&& block_sum) {
+    std::array<double, kMaxBlocks>& partial = (*partials_)[turn_];
+    turn_ ^= 1;
+    this->blocks(n, blocks, min_parallel, [&](std::size_t b, std::size_t begin, std::size_t end) { partial[b] = block_sum(b, begin, end); });
+    double total = 0.0;
+    for (std::size_t b = 0; b < blocks; ++b) total += partial[b];
+    return total;
+  }
+  // value() on the lead, handed to every thread.
+  template <class F>
+  double broadcast(F&& value) {
+    std::array<double, kMaxBlocks>& slot = (*partials_)[turn_];
+    turn_ ^= 1;
+    if (lead()) slot[0] = value();
+    sync();
+    return slot[0];
+  }
+
+ private:
+  std::size_t id_, size_;
+  std::array<std::array<double, kMaxBlocks>, 2>* partials_;
+  int turn_ = 0;  // which of the two arrays the next reduction writes (the same on every thread)
+};
+
+// body(team) on every thread of a team of `threads` (at most thread_count()); threads <= 1: on the
+// calling thread alone, without opening a region.
+template <class F>
+void with_team(std::size_t threads, F&& body) {
+  std::array<std::array<double, kMaxBlocks>, 2> partials;
+  if (threads <= 1) {
+    Team team(0, 1, &partials);
+    body(team);
+    return;
+  }
+#pragma omp parallel num_threads(static_cast<int>(threads))
+  {
+    Team team(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()), &partials);
+    body(team);
+  }
+}
+
 // map(i) -> T, combine(T, T) -> T. Deterministic for a fixed thread count: partial results of
 // balanced_blocks(n) fixed blocks, dealt out one at a time, combined in block order.
 template <class T, class Map, class Combine>

@@ -242,7 +242,9 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     multiply(R, AP, C.owned);
     C.A = view_of(C.owned);
   }
-  return factor_coarsest();
+  if (!factor_coarsest()) return false;
+  size_scratch();
+  return true;
 }
 
 bool AmgPreconditioner::refresh(const SparseRows& fine) {
@@ -254,7 +256,9 @@ bool AmgPreconditioner::refresh(const SparseRows& fine) {
   // l0 = 2.5 mm: 13.4 per step either way).
   levels_[0].A = {static_cast<std::size_t>(fine.rows()), static_cast<std::size_t>(fine.cols()), fine.outerIndexPtr(),
                   fine.innerIndexPtr(), fine.valuePtr()};
-  return setup_smoother(levels_[0], static_cast<std::size_t>(std::max(1, thread_count())));
+  if (!setup_smoother(levels_[0], static_cast<std::size_t>(std::max(1, thread_count())))) return false;
+  size_scratch();
+  return true;
 }
 
 // The diagonal, checked positive, and the l1 smoother's blocks and inverse diagonal.
@@ -352,16 +356,15 @@ double AmgPreconditioner::operator_complexity() const {
 // One l1 hybrid Gauss-Seidel sweep. Columns in another block read `old`, the values before the
 // sweep, so blocks never race. from_zero: x starts at zero (the first sweep of a level), so the other
 // blocks' columns contribute nothing and nothing needs copying. Otherwise the caller has set L.old
-// (when blocks > 1): the prolongation writes it beside x, in the same pass. rz: when set, each
-// block adds up b_i x_i over its rows after its sweep (the r.z that CG needs next), in block order.
-void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep,
-                               double* rz) const {
+// (when blocks > 1): the prolongation writes it beside x, in the same pass. rz: each block adds up
+// b_i x_i over its rows after its sweep (the r.z that CG needs next), summed in block order.
+double AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, bool rz,
+                                 Team& team) const {
   const CsrView& A = L.A;
   const bool forward = sweep != Sweep::backward;
   const bool from_zero = sweep == Sweep::forward_from_zero;
   const double* old = L.blocks > 1 ? L.old.data() : x.data();
-  std::array<double, kMaxBlocks> partial{};
-  for_blocks(A.rows, L.blocks, [&](std::size_t blk, std::size_t begin, std::size_t end) {
+  auto sweep_block = [&](std::size_t, std::size_t begin, std::size_t end) {
     if (from_zero)
       for (std::size_t i = begin; i < end; ++i) x[static_cast<Eigen::Index>(i)] = 0.0;
     auto relax = [&](std::size_t i) {
@@ -381,81 +384,107 @@ void AmgPreconditioner::smooth(const Level& L, const Eigen::VectorXd& b, Eigen::
     } else {
       for (std::size_t i = end; i-- > begin;) relax(i);
     }
-    if (rz) {
-      double sum = 0.0;
+    double sum = 0.0;
+    if (rz)
       for (std::size_t i = begin; i < end; ++i) sum += b[static_cast<Eigen::Index>(i)] * x[static_cast<Eigen::Index>(i)];
-      partial[blk] = sum;
-    }
-  });
-  if (rz) {
-    double total = 0.0;
-    for (std::size_t blk = 0; blk < L.blocks; ++blk) total += partial[blk];
-    *rz = total;
-  }
+    return sum;
+  };
+  if (rz) return team.sum(A.rows, L.blocks, kParallelRows, sweep_block);
+  team.blocks(A.rows, L.blocks, kParallelRows, sweep_block);
+  return 0.0;
 }
 
-void AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, double* rz) const {
+// A level whose loops all run on one thread (below kParallelRows, one smoothing block) has only
+// smaller levels below it: the lead runs the rest of the cycle alone and the team meets once, after.
+double AmgPreconditioner::cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool rz,
+                                Team& team) const {
   const Level& L = levels_[level];
   const std::size_t m = L.A.rows;
-  if (level + 1 == used_) {
-    x = coarse_.solve(b);
-    if (rz) *rz = b.dot(x);  // the coarsest level is small: one serial sum
-    return;
+  if (team.size() > 1 && m < kParallelRows && L.blocks == 1) {
+    return team.broadcast([&] {
+      std::array<std::array<double, kMaxBlocks>, 2> partials;
+      Team alone(0, 1, &partials);
+      return cycle(level, b, x, rz, alone);
+    });
   }
-  x.resize(static_cast<Eigen::Index>(m));
+  if (level + 1 == used_) {
+    // The coarsest level is small: one serial solve and sum.
+    return team.broadcast([&] {
+      x = coarse_.solve(b);
+      return rz ? b.dot(x) : 0.0;
+    });
+  }
   const bool blocked = L.blocks > 1;  // sweeps read other blocks' values from L.old
-  if (blocked) L.old.resize(static_cast<Eigen::Index>(m));
-  auto keep_old = [&] { for_rows(m, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; }); };
+  auto keep_old = [&] { team.rows(m, kParallelRows, [&](std::size_t i) { L.old[static_cast<Eigen::Index>(i)] = x[static_cast<Eigen::Index>(i)]; }); };
   for (int s = 0; s < options_.sweeps; ++s) {
     if (s > 0 && blocked) keep_old();
-    smooth(L, b, x, s == 0 ? Sweep::forward_from_zero : Sweep::forward, nullptr);
+    smooth(L, b, x, s == 0 ? Sweep::forward_from_zero : Sweep::forward, false, team);
   }
-  L.r.resize(static_cast<Eigen::Index>(m));
-  for_rows(m, [&](std::size_t i) { L.r[static_cast<Eigen::Index>(i)] = b[static_cast<Eigen::Index>(i)] - row_times(L.A, i, x); });
+  team.rows(m, kParallelRows, [&](std::size_t i) { L.r[static_cast<Eigen::Index>(i)] = b[static_cast<Eigen::Index>(i)] - row_times(L.A, i, x); });
   const Level& C = levels_[level + 1];
   const CsrView R = view_of(L.R), P = view_of(L.P);
-  C.b.resize(static_cast<Eigen::Index>(C.A.rows));
-  for_rows(C.A.rows, [&](std::size_t i) { C.b[static_cast<Eigen::Index>(i)] = row_times(R, i, L.r); });
-  cycle(level + 1, C.b, C.x, nullptr);
+  team.rows(C.A.rows, kParallelRows, [&](std::size_t i) { C.b[static_cast<Eigen::Index>(i)] = row_times(R, i, L.r); });
+  cycle(level + 1, C.b, C.x, false, team);
   // The correction, and the values the first backward sweep reads across blocks, in one pass.
-  for_rows(m, [&](std::size_t i) {
+  team.rows(m, kParallelRows, [&](std::size_t i) {
     const Eigen::Index k = static_cast<Eigen::Index>(i);
     x[k] += row_times(P, i, C.x);
     if (blocked) L.old[k] = x[k];
   });
+  double result = 0.0;
   for (int s = 0; s < options_.sweeps; ++s) {
     if (s > 0 && blocked) keep_old();
-    smooth(L, b, x, Sweep::backward, s + 1 == options_.sweeps ? rz : nullptr);
+    const bool last = s + 1 == options_.sweeps;
+    result = smooth(L, b, x, Sweep::backward, last && rz, team);
+  }
+  return result;
+}
+
+void AmgPreconditioner::size_scratch() {
+  for (std::size_t l = 0; l < used_; ++l) {
+    Level& L = levels_[l];
+    const Eigen::Index m = static_cast<Eigen::Index>(L.A.rows);
+    L.r.resize(m);
+    L.old.resize(L.blocks > 1 ? m : 0);
+    if (l > 0) {
+      L.x.resize(m);
+      L.b.resize(m);
+    }
   }
 }
 
+// Teams for the solve: the fine level is large enough to split, else one thread.
+std::size_t solve_threads(std::size_t rows) {
+  return rows >= kParallelRows ? static_cast<std::size_t>(std::max(1, thread_count())) : 1;
+}
+
 double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  z.resize(r.size());
   double rz = 0.0;
-  cycle(0, r, z, &rz);
+  with_team(solve_threads(static_cast<std::size_t>(r.size())), [&](Team& team) {
+    const double v = apply(r, z, team);
+    if (team.lead()) rz = v;
+  });
   return rz;
 }
 
+double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z, Team& team) const {
+  return cycle(0, r, z, true, team);
+}
+
+// The whole solve is one team (core/parallel.hpp, Team): each loop below ends in a barrier, and
+// the scalars (alpha, beta, the norms) are computed by every thread from the same partial sums.
 CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tolerance,
                              int max_iterations, const AmgPreconditioner* preconditioner, CgWorkspace& w) {
   CgSummary summary;
   const std::size_t n = static_cast<std::size_t>(b.size());
+  // Reductions sum one block per thread, in block order: the same thread count gives the same bits.
   const std::size_t blocks = static_cast<std::size_t>(std::max(1, thread_count()));
-  w.partial.assign(blocks, 0.0);
-  // Sums in block order: the same thread count gives the same bits.
-  auto blocked_sum = [&](auto&& term) {
-    for_blocks(n, blocks, [&](std::size_t blk, std::size_t begin, std::size_t end) {
-      double s = 0.0;
-      for (std::size_t i = begin; i < end; ++i) s += term(static_cast<Eigen::Index>(i));
-      w.partial[blk] = s;
-    });
-    double total = 0.0;
-    for (double s : w.partial) total += s;
-    return total;
-  };
   w.r.resize(b.size());
   w.z.resize(b.size());
   w.p.resize(b.size());
   w.q.resize(b.size());
+  x.resize(b.size());
   if (preconditioner == nullptr) {
     w.inv_diag.resize(b.size());
     for_rows(n, [&](std::size_t i) {
@@ -463,59 +492,69 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
       w.inv_diag[static_cast<Eigen::Index>(i)] = d != 0.0 ? 1.0 / d : 1.0;
     });
   }
-  // z = M^-1 r; returns r.z (the V-cycle sums it in its last sweep, saving a pass over both).
-  auto precondition = [&]() -> double {
-    if (preconditioner) return preconditioner->apply(w.r, w.z);
-    return blocked_sum([&](Eigen::Index i) {
-      w.z[i] = w.r[i] * w.inv_diag[i];
-      return w.r[i] * w.z[i];
-    });
-  };
-
-  const double b_norm2 = blocked_sum([&](Eigen::Index i) { return b[i] * b[i]; });
-  if (b_norm2 == 0.0) {
-    x.setZero(b.size());
-    summary.converged = true;
-    return summary;
-  }
-  const double threshold2 = tolerance * tolerance * b_norm2;
-  double r_norm2 = blocked_sum([&](Eigen::Index i) {
-    w.r[i] = b[i] - row_times(A, i, x);
-    return w.r[i] * w.r[i];
-  });
-  if (r_norm2 <= threshold2) {
-    summary.residual = std::sqrt(r_norm2 / b_norm2);
-    summary.converged = true;
-    return summary;
-  }
-  double rz = precondition();
-  w.p = w.z;
-  for (int it = 1; it <= max_iterations; ++it) {
-    const double pq = blocked_sum([&](Eigen::Index i) {
-      w.q[i] = row_times(A, i, w.p);
-      return w.p[i] * w.q[i];
-    });
-    if (!(pq > 0.0)) break;  // not positive definite along p: a breakdown the caller reports
-    const double alpha = rz / pq;
-    r_norm2 = blocked_sum([&](Eigen::Index i) {
-      x[i] += alpha * w.p[i];
-      w.r[i] -= alpha * w.q[i];
+  with_team(solve_threads(n), [&](Team& team) {
+    auto blocked_sum = [&](auto&& term) {
+      return team.sum(n, blocks, kParallelRows, [&](std::size_t, std::size_t begin, std::size_t end) {
+        double s = 0.0;
+        for (std::size_t i = begin; i < end; ++i) s += term(static_cast<Eigen::Index>(i));
+        return s;
+      });
+    };
+    // z = M^-1 r; returns r.z (the V-cycle sums it in its last sweep, saving a pass over both).
+    auto precondition = [&]() -> double {
+      if (preconditioner) return preconditioner->apply(w.r, w.z, team);
+      return blocked_sum([&](Eigen::Index i) {
+        w.z[i] = w.r[i] * w.inv_diag[i];
+        return w.r[i] * w.z[i];
+      });
+    };
+    CgSummary local;
+    const double b_norm2 = blocked_sum([&](Eigen::Index i) { return b[i] * b[i]; });
+    if (b_norm2 == 0.0) {
+      team.rows(n, kParallelRows, [&](std::size_t i) { x[static_cast<Eigen::Index>(i)] = 0.0; });
+      local.converged = true;
+      if (team.lead()) summary = local;
+      return;
+    }
+    const double threshold2 = tolerance * tolerance * b_norm2;
+    double r_norm2 = blocked_sum([&](Eigen::Index i) {
+      w.r[i] = b[i] - row_times(A, i, x);
       return w.r[i] * w.r[i];
     });
-    summary.iterations = it;
-    if (r_norm2 <= threshold2) {
-      summary.converged = true;
-      break;
+    if (r_norm2 > threshold2) {
+      double rz = precondition();
+      team.rows(n, kParallelRows, [&](std::size_t i) { w.p[static_cast<Eigen::Index>(i)] = w.z[static_cast<Eigen::Index>(i)]; });
+      for (int it = 1; it <= max_iterations; ++it) {
+        const double pq = blocked_sum([&](Eigen::Index i) {
+          w.q[i] = row_times(A, i, w.p);
+          return w.p[i] * w.q[i];
+        });
+        if (!(pq > 0.0)) break;  // not positive definite along p: a breakdown the caller reports
+        const double alpha = rz / pq;
+        r_norm2 = blocked_sum([&](Eigen::Index i) {
+          x[i] += alpha * w.p[i];
+          w.r[i] -= alpha * w.q[i];
+          return w.r[i] * w.r[i];
+        });
+        local.iterations = it;
+        if (r_norm2 <= threshold2) {
+          local.converged = true;
+          break;
+        }
+        const double rz_new = precondition();
+        const double beta = rz_new / rz;
+        rz = rz_new;
+        team.rows(n, kParallelRows, [&](std::size_t i) {
+          const Eigen::Index k = static_cast<Eigen::Index>(i);
+          w.p[k] = w.z[k] + beta * w.p[k];
+        });
+      }
+    } else {
+      local.converged = true;
     }
-    const double rz_new = precondition();
-    const double beta = rz_new / rz;
-    rz = rz_new;
-    for_rows(n, [&](std::size_t i) {
-      const Eigen::Index k = static_cast<Eigen::Index>(i);
-      w.p[k] = w.z[k] + beta * w.p[k];
-    });
-  }
-  summary.residual = std::sqrt(r_norm2 / b_norm2);
+    local.residual = std::sqrt(r_norm2 / b_norm2);
+    if (team.lead()) summary = local;
+  });
   return summary;
 }
 

@@ -14,6 +14,8 @@
 // l1 row sum added to the diagonal across blocks, forward before the coarse correction and backward
 // after it, so the V-cycle is symmetric (CG needs that) and convergent whatever the block split,
 // and a run with a fixed thread count is bit-for-bit repeatable. Coarsest level: sparse LDL^T.
+#include "core/parallel.hpp"
+
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
@@ -88,6 +90,9 @@ class AmgPreconditioner {
   // z = M^-1 r: one symmetric V-cycle. z is resized. Returns r.z, summed in the cycle's last pass
   // (in a fixed block order: the same thread count gives the same bits).
   double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+  // The same V-cycle run by a team already inside its parallel region (the CG solve): every thread
+  // of the team calls it, z must already have r's size, and every thread gets r.z.
+  double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z, Team& team) const;
 
   int levels() const { return static_cast<int>(used_); }
   std::size_t rows(int level) const { return levels_[static_cast<std::size_t>(level)].A.rows; }
@@ -101,13 +106,15 @@ class AmgPreconditioner {
     CsrMatrix P, R;        // prolongation from the next level (rows: this level), and P^T
     Eigen::VectorXd inv_l1_diag;  // 1 / (a_ii + sum over other blocks' columns |a_ij|)
     std::size_t blocks = 1;
-    mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level
+    mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level (size_scratch)
   };
   bool setup_smoother(Level& L, std::size_t threads);  // false: a non-positive diagonal
   bool factor_coarsest();
   enum class Sweep { forward_from_zero, forward, backward };
-  void smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, double* rz) const;
-  void cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, double* rz) const;
+  // rz: when true, returns the sum of b_i x_i after the sweep (on every thread of the team).
+  double smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, bool rz, Team& team) const;
+  double cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool rz, Team& team) const;
+  void size_scratch();  // the levels' V-cycle vectors, sized once per build (a team cannot resize them)
   void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C);
 
   AmgOptions options_;

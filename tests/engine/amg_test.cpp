@@ -158,9 +158,16 @@ TEST_CASE("AMG iterations stay nearly flat as the grid is refined; Jacobi's grow
 TEST_CASE("AMG-CG is bit-for-bit repeatable with a fixed thread count and converges with any", "[amg]") {
   const SparseRows A = mps_laplacian(90);  // 8,100 rows: two smoother blocks with two threads
   const int threads = omp_get_max_threads();
-  const Solve first = solve(A, true), second = solve(A, true);
-  CHECK(first.summary.iterations == second.summary.iterations);
-  CHECK((first.x.array() == second.x.array()).all());
+  // Two and three threads (three blocks over a team of three, or the machine's count): the solve is
+  // one parallel region whose threads all branch on the same sums (core/parallel.hpp, Team).
+  for (int team : {threads, 3}) {
+    INFO("threads " << team);
+    omp_set_num_threads(team);
+    const Solve first = solve(A, true), second = solve(A, true);
+    CHECK(first.summary.converged);
+    CHECK(first.summary.iterations == second.summary.iterations);
+    CHECK((first.x.array() == second.x.array()).all());
+  }
   omp_set_num_threads(1);
   const Solve serial = solve(A, true);
   omp_set_num_threads(threads);
