@@ -120,23 +120,26 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         if (static_cast<std::size_t>(A.col[k]) != i) top = std::max(top, std::abs(A.val[k]));
       row_max_[i] = top;
     });
-    // Row i's strong entries sit at [A.start[i], strong_end_[i]) of strong_ (a subset of its row),
-    // each as its position in A (A.col and A.val give its column and value: no copy of either).
-    resize_for_overwrite(strong_, A.nonzeros());
-    strong_end_.resize(m);
+    // Row i's strong entries sit at [strong_start_[i], strong_start_[i + 1]) of strong_, each as its
+    // position in A (A.col and A.val give its column and value: no copy of either). Counted, then
+    // filled, so that strong_ holds the strong entries alone: in 3D about 6 of a row's 33, where
+    // room for the whole row was 127 bytes per particle (docs/validation.md, "Peak memory").
+    strong_start_.resize(m + 1);
     filtered_diag_.resize(m);
     row_lambda_.resize(m);
     const double theta = options_.strength_threshold;
+    auto is_strong = [&](std::size_t i, int k) {
+      const std::size_t j = static_cast<std::size_t>(A.col[k]);
+      return j != i && std::abs(A.val[k]) >= theta * std::sqrt(row_max_[i] * row_max_[j]);
+    };
     auto strong_col = [&](int k) { return static_cast<std::size_t>(A.col[strong_[static_cast<std::size_t>(k)]]); };
     for_rows(m, [&](std::size_t i) {
       double d = diag_[i], off = 0.0;
-      int at = A.start[i];
+      int count = 0;
       for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
-        const std::size_t j = static_cast<std::size_t>(A.col[k]);
-        if (j == i) continue;
-        if (std::abs(A.val[k]) >= theta * std::sqrt(row_max_[i] * row_max_[j])) {
-          strong_[static_cast<std::size_t>(at)] = k;
-          ++at;
+        if (static_cast<std::size_t>(A.col[k]) == i) continue;
+        if (is_strong(i, k)) {
+          ++count;
           off += std::abs(A.val[k]);
         } else {
           d += A.val[k];
@@ -145,7 +148,15 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
       if (!(d > 0.0)) d = diag_[i];  // lumping would empty the diagonal: keep the unfiltered one
       filtered_diag_[i] = d;
       row_lambda_[i] = 1.0 + off / d;
-      strong_end_[i] = at;
+      strong_start_[i + 1] = count;
+    });
+    strong_start_[0] = 0;
+    for (std::size_t i = 0; i < m; ++i) strong_start_[i + 1] += strong_start_[i];
+    resize_for_overwrite(strong_, static_cast<std::size_t>(strong_start_[m]));
+    for_rows(m, [&](std::size_t i) {
+      int at = strong_start_[i];
+      for (int k = A.start[i]; k < A.start[i + 1]; ++k)
+        if (is_strong(i, k)) strong_[static_cast<std::size_t>(at++)] = k;
     });
     double lambda = 0.0;
     for (std::size_t i = 0; i < m; ++i) lambda = std::max(lambda, row_lambda_[i]);
@@ -157,16 +168,16 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       bool free = true;
-      for (int k = A.start[i]; k < strong_end_[i] && free; ++k) free = aggregate_[strong_col(k)] < 0;
+      for (int k = strong_start_[i]; k < strong_start_[i + 1] && free; ++k) free = aggregate_[strong_col(k)] < 0;
       if (!free) continue;
       aggregate_[i] = count;
-      for (int k = A.start[i]; k < strong_end_[i]; ++k) aggregate_[strong_col(k)] = count;
+      for (int k = strong_start_[i]; k < strong_start_[i + 1]; ++k) aggregate_[strong_col(k)] = count;
       ++count;
     }
     first_pass_ = aggregate_;
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
-      for (int k = A.start[i]; k < strong_end_[i]; ++k) {
+      for (int k = strong_start_[i]; k < strong_start_[i + 1]; ++k) {
         const int a = first_pass_[strong_col(k)];
         if (a >= 0) {
           aggregate_[i] = a;
@@ -177,7 +188,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     for (std::size_t i = 0; i < m; ++i) {
       if (aggregate_[i] >= 0) continue;
       aggregate_[i] = count;
-      for (int k = A.start[i]; k < strong_end_[i]; ++k) {
+      for (int k = strong_start_[i]; k < strong_start_[i + 1]; ++k) {
         int& a = aggregate_[strong_col(k)];
         if (a < 0) a = count;
       }
@@ -203,7 +214,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         ++n;
       };
       add(aggregate_[i], 1.0 - omega);  // (1 - omega d_F / d_F) on the own aggregate
-      for (int k = A.start[i]; k < strong_end_[i]; ++k)
+      for (int k = strong_start_[i]; k < strong_start_[i + 1]; ++k)
         add(aggregate_[strong_col(k)], -omega * A.val[strong_[static_cast<std::size_t>(k)]] / filtered_diag_[i]);
       return n;
     };
@@ -212,7 +223,7 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     // of A's 33 entries per row, which is most of this build's memory (docs/validation.md).
     row_room_.resize(m + 1);
     row_room_[0] = 0;
-    for (std::size_t i = 0; i < m; ++i) row_room_[i + 1] = row_room_[i] + 1 + (strong_end_[i] - A.start[i]);
+    for (std::size_t i = 0; i < m; ++i) row_room_[i + 1] = row_room_[i] + 1 + (strong_start_[i + 1] - strong_start_[i]);
     resize_for_overwrite(P.col, static_cast<std::size_t>(row_room_[m]));
     resize_for_overwrite(P.val, static_cast<std::size_t>(row_room_[m]));
     for_rows(m, [&](std::size_t i) {

@@ -122,7 +122,7 @@ class AmgPreconditioner {
   std::size_t used_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
-  std::vector<int> aggregate_, first_pass_, strong_end_, strong_, row_slot_, row_room_;
+  std::vector<int> aggregate_, first_pass_, strong_start_, strong_, row_slot_, row_room_;
   std::vector<std::vector<int>> markers_;  // one column marker per row block
   std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
