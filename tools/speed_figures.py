@@ -4,9 +4,12 @@
   per-step   2D hydrostatic tank (scenarios/hydrostatic-90-2d.toml) at l0 = 2.5 mm (38,400 particles),
              a fixed number of steps, at 1 and 2 threads: microseconds per particle-step (median of
              --repeat runs, the two thread counts alternating so both see the same machine), the
-             2-thread speed-up as the ratio of the medians, and the phase split of the 2-thread run.
+             2-thread speed-up as the ratio of the medians and as the median of each round's own
+             ratio, and the phase split of the 2-thread run.
              --pinned N adds one-thread runs held on each of CPUs 0..N-1 (taskset), in the same
              rounds: the cores of a shared or virtual machine need not run at one speed.
+             --baseline PATH runs another slosh binary (the code before a change) in the same
+             rounds, the two binaries taking turns to go first, and compares their medians.
   growth     the same tank at l0 = 5, 2.5 and 1.25 mm (9,600 / 38,400 / 153,600 particles), same
              number of steps, 2 threads, --repeat runs per size (sizes alternating, medians): us per
              particle-step and PPE iterations against the smallest; the growth of each from 10k to
@@ -24,7 +27,8 @@ Each run starts from the scene's initial state: the steps measured are the first
 rest with hydrostatic initial pressure (the PPE's warm start is good; a sloshing tank needs a few
 more iterations). Writes DIR/speed-figures.json and DIR/speed-figures.md.
 
-Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--pinned N] [--only per-step,growth,glass,terms,memory]
+Usage: tools/speed_figures.py [--out DIR] [--slosh PATH] [--repeat N] [--steps N] [--pinned N] [--baseline PATH]
+                              [--only per-step,growth,glass,terms,memory]
 Runs under /usr/bin/python3; exports OMP_WAIT_POLICY=passive unless set.
 """
 import argparse
@@ -42,8 +46,8 @@ DT_PER_L0 = 0.2 / (2 * 9.81 * 0.4) ** 0.5  # s per m of l0
 WALL_PHASES = ("wall_queries", "wall_terms", "guard")
 
 
-def run(args, scene, out, sets, threads, timed=False, cpu=None):
-    cmd = [args.slosh, "run", os.path.join(ROOT, "scenarios", scene), "--out", out, "-q", "--threads", str(threads)]
+def run(args, scene, out, sets, threads, timed=False, cpu=None, binary=None):
+    cmd = [binary or args.slosh, "run", os.path.join(ROOT, "scenarios", scene), "--out", out, "-q", "--threads", str(threads)]
     for s in sets:
         cmd += ["--set", s]
     if cpu is not None:
@@ -81,6 +85,9 @@ def main():
     ap.add_argument("--only", default="per-step,growth,glass,terms,memory")
     ap.add_argument("--pinned", type=int, default=0, metavar="N",
                     help="per-step: also run one thread held on each of CPUs 0..N-1 (taskset)")
+    ap.add_argument("--baseline", metavar="PATH",
+                    help="per-step: also run this slosh binary (the code before a change) at 1 and 2 threads in "
+                         "every round, the two binaries' order alternating, and compare")
     args = ap.parse_args()
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
@@ -90,28 +97,59 @@ def main():
 
     if "per-step" in only:
         us = {1: [], 2: []}
+        base = {1: [], 2: []}
+        base_solve = {1: [], 2: []}
+        solve = {1: [], 2: []}
         pinned = {c: [] for c in range(args.pinned)}
         last = {}
         for r in range(args.repeat):
-            for t in (1, 2):
-                s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t{t}-{r}"), tank_sets(0.0025, args.steps), t)
-                us[t].append(s["us_per_particle_step"])
-                last[t] = s
+            # With --baseline the two binaries take turns going first: the host's speed drifts over
+            # minutes, and a fixed order would hand one of them the slower half of every round.
+            order = ["new", "base"] if r % 2 == 0 else ["base", "new"]
+            for which in (order if args.baseline else ["new"]):
+                for t in (1, 2):
+                    if which == "new":
+                        s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t{t}-{r}"), tank_sets(0.0025, args.steps), t)
+                        us[t].append(s["us_per_particle_step"])
+                        solve[t].append(s["phase_seconds"]["ppe_solve"])
+                        last[t] = s
+                    else:
+                        s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-base-t{t}-{r}"), tank_sets(0.0025, args.steps), t,
+                                binary=args.baseline)
+                        base[t].append(s["us_per_particle_step"])
+                        base_solve[t].append(s["phase_seconds"]["ppe_solve"])
             # One thread held on each CPU in turn (taskset): on a shared or virtual machine the cores
             # do not run at one speed, and an unpinned one-thread run lands on either.
             for c in pinned:
                 s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t1-cpu{c}-{r}"), tank_sets(0.0025, args.steps), 1, cpu=c)
                 pinned[c].append(s["us_per_particle_step"])
         med = {t: statistics.median(v) for t, v in us.items()}
+        # Each round's own 1-thread / 2-thread ratio (the two runs a minute apart), and their median:
+        # less exposed to the host's drift than the ratio of the two medians.
+        round_ratios = [a / b for a, b in zip(us[1], us[2])]
         fig["per_step"] = {"particles": last[2]["particles"], "steps": last[2]["steps"], "us_1_thread": us[1], "us_2_threads": us[2],
                            "median_us_1_thread": med[1], "median_us_2_threads": med[2], "speedup": med[1] / med[2],
+                           "round_speedups": round_ratios, "median_round_speedup": statistics.median(round_ratios),
                            "ppe_iterations_mean": last[2]["ppe_iterations_mean"], "split_2_threads": split(last[2])}
         md += ["## 2D tank, l0 = 2.5 mm", "",
                f"{last[2]['particles']} particles, {last[2]['steps']} steps, {args.repeat} runs per thread count.", "",
                "| threads | us/particle-step (median) | runs |", "|---|---|---|",
                f"| 1 | {med[1]:.3f} | {', '.join(f'{x:.3f}' for x in us[1])} |",
                f"| 2 | {med[2]:.3f} | {', '.join(f'{x:.3f}' for x in us[2])} |", "",
-               f"Two threads against one: {med[1] / med[2]:.2f}x. PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", ""]
+               f"Two threads against one: {med[1] / med[2]:.2f}x (ratio of the medians); each round's own ratio: "
+               f"{', '.join(f'{x:.2f}' for x in round_ratios)}, median {statistics.median(round_ratios):.2f}x. "
+               f"PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", ""]
+        if args.baseline:
+            bmed = {t: statistics.median(v) for t, v in base.items()}
+            fig["per_step"]["baseline"] = {"binary": args.baseline, "us_1_thread": base[1], "us_2_threads": base[2],
+                                           "median_us_1_thread": bmed[1], "median_us_2_threads": bmed[2], "speedup": bmed[1] / bmed[2],
+                                           "ppe_solve_s": base_solve, "ppe_solve_s_new": solve}
+            md += [f"Against the baseline `{args.baseline}`, the same rounds, the binaries' order alternating:", "",
+                   "| threads | baseline us/particle-step (median) | this binary | this / baseline | PPE solve (s): baseline, this | baseline runs |",
+                   "|---|---|---|---|---|---|"]
+            md += [f"| {t} | {bmed[t]:.3f} | {med[t]:.3f} | {med[t] / bmed[t]:.3f} | {statistics.median(base_solve[t]):.3f}, "
+                   f"{statistics.median(solve[t]):.3f} | {', '.join(f'{x:.3f}' for x in base[t])} |" for t in (1, 2)]
+            md += ["", f"Baseline two threads against one: {bmed[1] / bmed[2]:.2f}x.", ""]
         if pinned:
             fig["per_step"]["pinned_1_thread"] = {str(c): v for c, v in pinned.items()}
             md += ["| one thread held on | us/particle-step (median) | two threads against it | runs |", "|---|---|---|---|"]
