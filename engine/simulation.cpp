@@ -52,7 +52,6 @@ void Simulation<D>::build_neighbours() {
   const std::vector<Vec<D>>& pos = particles_.position;
   build_neighbour_list(grid_, pos, model_.list_radius, list_,
                        [&](std::size_t i, std::size_t j) { return !separated_by_wall(pos, contacts_, i, j); });
-  list_positions_ = pos;
 }
 
 namespace {
@@ -152,7 +151,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   // contacts at r^n come from the end of the previous step.
   if (o.reorder_interval > 0 && steps_ % static_cast<std::size_t>(o.reorder_interval) == 0) reorder();
   build_neighbours();
-  old_position_ = pos;
+  old_position_ = pos;  // r^n: where the list was built, and where the guards start from
   const Vec<D> g = model_.gravity;
   const std::vector<Vec<D>>* Lp = nullptr;
   const std::vector<Mat<D>>* Cp = nullptr;
@@ -204,8 +203,10 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   query_walls(pos);
   {
-    // The neighbour list stays exact while nobody moved more than half the skin since its build.
-    const double moved = std::sqrt(parallel_reduce(n, 0.0, [&](std::size_t i) { return (pos[i] - list_positions_[i]).squaredNorm(); },
+    // The neighbour list stays exact while nobody moved more than half the skin since its build at
+    // r^n. It is read once a step, here, so the positions at r^n serve (a rebuild below is at r*
+    // and needs no check: the list is used at r* alone after it).
+    const double moved = std::sqrt(parallel_reduce(n, 0.0, [&](std::size_t i) { return (pos[i] - old_position_[i]).squaredNorm(); },
                                                    [](double a, double b) { return std::max(a, b); }));
     if (moved > 0.5 * o.neighbour_skin * model_.l0) {
       build_neighbours();

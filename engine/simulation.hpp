@@ -85,7 +85,6 @@ class Simulation {
   // Workspace (STYLE.md, point 1).
   CellGrid<D> grid_;
   NeighbourList list_;
-  std::vector<Vec<D>> list_positions_;  // positions when the list was built
   WallContacts<D> contacts_;
   VirtualPoints<D> virtual_;
   std::vector<Vec<D>> old_position_, mid_position_, vec_a_, vec_b_, L_;
