@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cstddef>
 
 namespace slosh {
@@ -127,6 +128,7 @@ class Team {
   // The sum over blocks of block_sum(b, begin, end), in block order, on every thread.
   template <class F>
   double sum(std::size_t n, std::size_t blocks, std::size_t min_parallel, F&& block_sum) {
+    assert(blocks <= kMaxBlocks);
     std::array<double, kMaxBlocks>& partial = (*partials_)[turn_];
     turn_ ^= 1;
     this->blocks(n, blocks, min_parallel, [&](std::size_t b, std::size_t begin, std::size_t end) { partial[b] = block_sum(b, begin, end); });

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 
 namespace slosh::engine {
@@ -61,6 +62,11 @@ double diagonal_of(const SparseRows& A, Eigen::Index i) {
   for (int k = A.outerIndexPtr()[i]; k < A.outerIndexPtr()[i + 1]; ++k)
     if (A.innerIndexPtr()[k] == i) return A.valuePtr()[k];
   return 0.0;
+}
+
+// Teams for the solve: the fine level is large enough to split, else one thread.
+std::size_t solve_threads(std::size_t rows) {
+  return rows >= kParallelRows ? static_cast<std::size_t>(std::max(1, thread_count())) : 1;
 }
 
 CsrView view_of(const CsrMatrix& M) { return {M.rows, M.cols, M.start.data(), M.col.data(), M.val.data()}; }
@@ -464,10 +470,6 @@ void AmgPreconditioner::size_scratch() {
   }
 }
 
-// Teams for the solve: the fine level is large enough to split, else one thread.
-std::size_t solve_threads(std::size_t rows) {
-  return rows >= kParallelRows ? static_cast<std::size_t>(std::max(1, thread_count())) : 1;
-}
 
 double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
   z.resize(r.size());
@@ -480,6 +482,7 @@ double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) co
 }
 
 double AmgPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z, Team& team) const {
+  assert(z.size() == r.size());
   return cycle(0, r, z, true, team);
 }
 
@@ -489,13 +492,14 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
                              int max_iterations, const AmgPreconditioner* preconditioner, CgWorkspace& w) {
   CgSummary summary;
   const std::size_t n = static_cast<std::size_t>(b.size());
-  // Reductions sum one block per thread, in block order: the same thread count gives the same bits.
-  const std::size_t blocks = static_cast<std::size_t>(std::max(1, thread_count()));
+  // Reductions sum one block per thread (at most kMaxBlocks, the team's partial arrays), in block
+  // order: the same thread count gives the same bits.
+  const std::size_t blocks = std::min(static_cast<std::size_t>(std::max(1, thread_count())), kMaxBlocks);
   w.r.resize(b.size());
   w.z.resize(b.size());
   w.p.resize(b.size());
   w.q.resize(b.size());
-  x.resize(b.size());
+  if (x.size() != b.size()) x.setZero(b.size());  // no usable guess: start from zero
   if (preconditioner == nullptr) {
     w.inv_diag.resize(b.size());
     for_rows(n, [&](std::size_t i) {
@@ -532,7 +536,7 @@ CgSummary conjugate_gradient(const SparseRows& A, const Eigen::VectorXd& b, Eige
       w.r[i] = b[i] - row_times(A, i, x);
       return w.r[i] * w.r[i];
     });
-    if (r_norm2 > threshold2) {
+    if (!(r_norm2 <= threshold2)) {  // a NaN residual iterates (and breaks down), it never passes
       double rz = precondition();
       team.rows(n, kParallelRows, [&](std::size_t i) { w.p[static_cast<Eigen::Index>(i)] = w.z[static_cast<Eigen::Index>(i)]; });
       for (int it = 1; it <= max_iterations; ++it) {

@@ -137,7 +137,6 @@ struct CgSummary {
 
 struct CgWorkspace {
   Eigen::VectorXd r, z, p, q, inv_diag;
-  std::vector<double> partial;  // per-block partial sums
 };
 
 // Preconditioned CG on compressed rows, parallel through the project's seam, warm-started from x.

@@ -77,46 +77,52 @@ TEST_CASE("balanced_blocks stays within the partial sums' array at any thread co
 
 TEST_CASE("A team's loops, sums and broadcasts agree on every thread, sum after sum", "[parallel]") {
   // The CG solve runs as one team: every thread must visit its rows once, and every thread must get
-  // the same bits from each reduction (they all branch on them), also when a reduction follows
-  // another at once (the two alternating partial arrays) and when the loop is too small to split.
+  // the same bits from each reduction (they all branch on them), also when reductions and
+  // broadcasts follow one another at once (the two alternating partial arrays), with more or fewer
+  // blocks than threads, and when a loop is too small to split.
   constexpr std::size_t kMinParallel = 4096;
-  constexpr int kSums = 200;
+  constexpr int kRounds = 200;
+  auto term = [](std::size_t i, int k) { return 1.0 / (1.0 + static_cast<double>(i + static_cast<std::size_t>(k))); };
   for (int threads : {1, 2, 3}) {
     Threads scope(threads);
+    // One block per thread (CG's sums), one more than threads, and a single block.
+    const std::size_t block_counts[] = {static_cast<std::size_t>(threads), static_cast<std::size_t>(threads) + 1, 1};
     for (std::size_t n : {std::size_t{0}, std::size_t{100}, std::size_t{100'003}}) {
       INFO("threads " << threads << ", n " << n);
-      const std::size_t blocks = static_cast<std::size_t>(threads);
       std::vector<int> visits(n, 0);
-      std::vector<std::vector<double>> seen(static_cast<std::size_t>(threads));  // each thread's sums
-      std::vector<double> casts(static_cast<std::size_t>(threads), -1.0);
+      std::vector<std::vector<double>> sums(static_cast<std::size_t>(threads)), casts(static_cast<std::size_t>(threads));
       std::size_t members = 0;
       slosh::with_team(static_cast<std::size_t>(threads), [&](slosh::Team& team) {
         if (team.lead()) members = team.size();
         team.rows(n, kMinParallel, [&](std::size_t i) { visits[i] += 1; });
-        for (int k = 0; k < kSums; ++k) {
+        for (int k = 0; k < kRounds; ++k) {
+          const std::size_t blocks = block_counts[static_cast<std::size_t>(k) % 3];
           const double total = team.sum(n, blocks, kMinParallel, [&](std::size_t, std::size_t begin, std::size_t end) {
-            double s = 0.0;
-            for (std::size_t i = begin; i < end; ++i) s += 1.0 / (1.0 + static_cast<double>(i + static_cast<std::size_t>(k)));
-            return s;
+            double part = 0.0;
+            for (std::size_t i = begin; i < end; ++i) part += term(i, k);
+            return part;
           });
-          seen[team.id()].push_back(total);
+          sums[team.id()].push_back(total);
+          // Every other round a broadcast of a value that changes each round, right after the sum.
+          if (k % 2 == 0) casts[team.id()].push_back(team.broadcast([&] { return total + static_cast<double>(k); }));
         }
-        const double cast = team.broadcast([&] { return 42.0 + static_cast<double>(n); });
-        casts[team.id()] = cast;
       });
       REQUIRE(members == static_cast<std::size_t>(threads));
       for (std::size_t i = 0; i < n; ++i) REQUIRE(visits[i] == 1);
-      for (int k = 0; k < kSums; ++k) {
+      for (int k = 0; k < kRounds; ++k) {
+        const std::size_t blocks = block_counts[static_cast<std::size_t>(k) % 3];
         double serial = 0.0;  // the same blocks, summed in block order
         for (std::size_t b = 0; b < blocks; ++b) {
           const slosh::BlockRange r = slosh::block_range(n, blocks, b);
           double part = 0.0;
-          for (std::size_t i = r.begin; i < r.end; ++i) part += 1.0 / (1.0 + static_cast<double>(i + static_cast<std::size_t>(k)));
+          for (std::size_t i = r.begin; i < r.end; ++i) part += term(i, k);
           serial += part;
         }
-        for (int t = 0; t < threads; ++t) REQUIRE(seen[static_cast<std::size_t>(t)][static_cast<std::size_t>(k)] == serial);
+        for (int t = 0; t < threads; ++t) {
+          REQUIRE(sums[static_cast<std::size_t>(t)][static_cast<std::size_t>(k)] == serial);
+          if (k % 2 == 0) REQUIRE(casts[static_cast<std::size_t>(t)][static_cast<std::size_t>(k / 2)] == serial + static_cast<double>(k));
+        }
       }
-      for (double c : casts) REQUIRE(c == 42.0 + static_cast<double>(n));
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -173,6 +174,51 @@ TEST_CASE("AMG-CG is bit-for-bit repeatable with a fixed thread count and conver
   omp_set_num_threads(threads);
   CHECK(serial.summary.converged);
   CHECK(serial.true_residual <= 1.01e-8);
+}
+
+TEST_CASE("One hierarchy gives the same V-cycle bits whatever team applies it", "[amg]") {
+  // The V-cycle's sums follow its smoother blocks, fixed when the hierarchy is built; the team that
+  // runs it only shares out rows. So a hierarchy built at 3 threads (three blocks on the fine level)
+  // must return the same z and r.z applied by 3, 2 or 1 threads.
+  const SparseRows A = mps_laplacian(90);  // 8,100 rows
+  const Eigen::VectorXd r = random_vector(A.rows(), 11);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(3);
+  AmgPreconditioner M;
+  const bool built = M.build(A);
+  Eigen::VectorXd z3;
+  const double rz3 = built ? M.apply(r, z3) : 0.0;
+  double rz_other[2] = {0.0, 0.0};
+  Eigen::VectorXd z_other[2];
+  for (int t : {2, 1}) {
+    omp_set_num_threads(t);
+    if (built) rz_other[t - 1] = M.apply(r, z_other[t - 1]);
+  }
+  omp_set_num_threads(threads);
+  REQUIRE(built);
+  for (int t : {2, 1}) {
+    INFO("applied by " << t << " threads");
+    CHECK(rz_other[t - 1] == rz3);
+    CHECK((z_other[t - 1].array() == z3.array()).all());
+  }
+}
+
+TEST_CASE("CG reports a right-hand side with a NaN as not converged", "[amg]") {
+  // The PPE retries a failed solve with incomplete Cholesky and never hands NaN to the particles:
+  // a NaN must not pass the convergence test (every comparison with it is false).
+  const SparseRows A = mps_laplacian(70);
+  Eigen::VectorXd b = random_vector(A.rows(), 5);
+  b[17] = std::numeric_limits<double>::quiet_NaN();
+  AmgPreconditioner M;
+  REQUIRE(M.build(A));
+  const AmgPreconditioner* jacobi = nullptr;
+  const AmgPreconditioner* amg = &M;
+  for (const AmgPreconditioner* pre : {jacobi, amg}) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(A.rows());
+    CgWorkspace work;
+    const CgSummary s = conjugate_gradient(A, b, x, 1e-8, 200, pre, work);
+    CHECK_FALSE(s.converged);
+  }
 }
 
 TEST_CASE("AMG refuses a matrix with a non-positive diagonal", "[amg]") {
