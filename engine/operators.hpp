@@ -16,19 +16,30 @@
 
 namespace slosh::engine {
 
-// Loops over the fluid neighbours of i within re at the current positions: f(j, r_ij, r, w).
+// Loops over the fluid neighbours of i within re at the current positions: f(j, r_ij, r^2). The one
+// place that says which list pairs are neighbours; for loops that need neither r nor the weight.
 template <int D, class F>
-inline void for_each_neighbour(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
-                               std::size_t i, F&& f) {
-  const double re = model.re, re2 = re * re;
+inline void for_each_neighbour_squared(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                                       std::size_t i, F&& f) {
+  const double re2 = model.re * model.re;
   for (int s = list.begin(i); s < list.end(i); ++s) {
     const int j = list.index[s];
     const Vec<D> rij = pos[j] - pos[i];
     const double r2 = rij.squaredNorm();
     if (r2 >= re2 || r2 <= 0.0) continue;
+    f(j, rij, r2);
+  }
+}
+
+// The same neighbours with their distance and kernel weight: f(j, r_ij, r, w).
+template <int D, class F>
+inline void for_each_neighbour(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
+                               std::size_t i, F&& f) {
+  const double re = model.re;
+  for_each_neighbour_squared(model, pos, list, i, [&](int j, const Vec<D>& rij, double r2) {
     const double r = std::sqrt(r2);
     f(j, rij, r, kernel_weight(r, re));
-  }
+  });
 }
 
 // Eq. 5 and eq. 20: particle number density n_i and neighbour count N_i, virtual points included.
@@ -168,17 +179,8 @@ inline Vec<D> gradient_at(const Model<D>& model, const std::vector<Vec<D>>& pos,
   Vec<D> g = Vec<D>::Zero();
   const double own = phi[i];
   double pi = own;
-  if (reference == GradientReference::neighbour_minimum) {
-    // The neighbours within re, as for_each_neighbour selects them, but without their distance and
-    // weight: the minimum needs neither.
-    const double re2 = model.re * model.re;
-    for (int s = list.begin(i); s < list.end(i); ++s) {
-      const int j = list.index[s];
-      const double r2 = (pos[j] - pos[i]).squaredNorm();
-      if (r2 >= re2 || r2 <= 0.0) continue;
-      pi = std::min(pi, phi[j]);
-    }
-  }
+  if (reference == GradientReference::neighbour_minimum)  // the minimum needs no distance or weight
+    for_each_neighbour_squared(model, pos, list, i, [&](int j, const Vec<D>&, double) { pi = std::min(pi, phi[j]); });
   for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double d, double w) {
     g += ((phi[j] - pi) * w / (d * d)) * r;
   });

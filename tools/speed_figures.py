@@ -107,17 +107,15 @@ def main():
             # minutes, and a fixed order would hand one of them the slower half of every round.
             order = ["new", "base"] if r % 2 == 0 else ["base", "new"]
             for which in (order if args.baseline else ["new"]):
+                binary, prefix, us_of, solve_of = ((None, "step", us, solve) if which == "new"
+                                                   else (args.baseline, "step-base", base, base_solve))
                 for t in (1, 2):
+                    s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"{prefix}-t{t}-{r}"), tank_sets(0.0025, args.steps), t,
+                            binary=binary)
+                    us_of[t].append(s["us_per_particle_step"])
+                    solve_of[t].append(s["phase_seconds"]["ppe_solve"])
                     if which == "new":
-                        s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-t{t}-{r}"), tank_sets(0.0025, args.steps), t)
-                        us[t].append(s["us_per_particle_step"])
-                        solve[t].append(s["phase_seconds"]["ppe_solve"])
                         last[t] = s
-                    else:
-                        s = run(args, "hydrostatic-90-2d.toml", os.path.join(args.out, f"step-base-t{t}-{r}"), tank_sets(0.0025, args.steps), t,
-                                binary=args.baseline)
-                        base[t].append(s["us_per_particle_step"])
-                        base_solve[t].append(s["phase_seconds"]["ppe_solve"])
             # One thread held on each CPU in turn (taskset): on a shared or virtual machine the cores
             # do not run at one speed, and an unpinned one-thread run lands on either.
             for c in pinned:
