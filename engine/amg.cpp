@@ -253,10 +253,8 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     P.col.resize(static_cast<std::size_t>(P.start[m]));
     P.val.resize(static_cast<std::size_t>(P.start[m]));
     transpose(P, L.R);
-    multiply(A, view_of(P), ap_);
-    const CsrView R = view_of(L.R), AP = view_of(ap_);
     Level& C = next_level();
-    multiply(R, AP, C.owned);
+    galerkin_product(A, view_of(P), view_of(L.R), C.owned, threads, galerkin_);
     C.A = view_of(C.owned);
   }
   if (!factor_coarsest()) return false;
@@ -316,28 +314,55 @@ bool AmgPreconditioner::factor_coarsest() {
   return coarse_.info() == Eigen::Success;
 }
 
-// C = X Y (Gustavson, row by row with a position marker per column of Y), in two passes over
-// static row blocks: count each row's entries, then fill; columns within a row come in first-touch
-// order, the same whatever the thread count.
-void AmgPreconditioner::multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C) {
-  C.rows = X.rows;
-  C.cols = Y.cols;
-  C.start.resize(X.rows + 1);
-  const std::size_t blocks = static_cast<std::size_t>(std::max(1, thread_count()));
-  markers_.resize(blocks);
+// C = R A P without A P (amg.hpp), as (R A) P one coarse row at a time: row I of R A combines the
+// rows of A of aggregate I's fine rows (R's row I), and row I of C is that row times P. Why: A P
+// was the largest buffer of a build, about 20 entries a fine row in 3D (246 bytes per particle at
+// the peak, docs/validation.md), and forming it a row at a time instead meant forming each row
+// again for every coarse row that reaches it (the setup took 70 % longer). (R A)_I is formed once
+// and needs a buffer of one row. Two passes over the blocks: count each row's columns, then fill.
+void galerkin_product(const CsrView& A, const CsrView& P, const CsrView& R, CsrMatrix& C, std::size_t blocks,
+                      std::vector<GalerkinScratch>& scratch) {
+  const std::size_t coarse = P.cols, fine = A.rows;
+  C.rows = coarse;
+  C.cols = coarse;
+  C.start.resize(coarse + 1);
+  blocks = std::max<std::size_t>(blocks, 1);
+  scratch.resize(blocks);
   auto each_row = [&](std::size_t block, std::size_t begin, std::size_t end, bool fill) {
-    std::vector<int>& marker = markers_[block];
-    marker.assign(Y.cols, -1);
-    for (std::size_t i = begin; i < end; ++i) {
-      const int row = static_cast<int>(i);
+    GalerkinScratch& s = scratch[block];
+    s.fine_at.resize(fine, -1);  // -1 between rows: each row's entries are cleared after it
+    s.coarse_at.assign(coarse, -1);
+    for (std::size_t I = begin; I < end; ++I) {
+      const int row = static_cast<int>(I);
+      // (R A)_I into ra_col / ra_val, first-touch order (values only when filling).
+      std::size_t rn = 0;
+      for (int e = R.start[I]; e < R.start[I + 1]; ++e) {
+        const double r = R.val[e];
+        const std::size_t i = static_cast<std::size_t>(R.col[e]);
+        for (int k = A.start[i]; k < A.start[i + 1]; ++k) {
+          const int j = A.col[k];
+          int& at = s.fine_at[static_cast<std::size_t>(j)];
+          if (at < 0) {
+            at = static_cast<int>(rn);
+            if (rn == s.ra_col.size()) { s.ra_col.push_back(j); s.ra_val.push_back(0.0); }
+            else s.ra_col[rn] = j;
+            if (fill) s.ra_val[rn] = r * A.val[k];
+            ++rn;
+          } else if (fill) {
+            s.ra_val[static_cast<std::size_t>(at)] += r * A.val[k];
+          }
+        }
+      }
+      for (std::size_t q = 0; q < rn; ++q) s.fine_at[static_cast<std::size_t>(s.ra_col[q])] = -1;
+      // C's row I = (R A)_I P.
       int n = 0;
-      const std::size_t base = fill ? static_cast<std::size_t>(C.start[i]) : 0;
-      for (int k = X.start[i]; k < X.start[i + 1]; ++k) {
-        const double a = X.val[k];
-        const std::size_t j = static_cast<std::size_t>(X.col[k]);
-        for (int l = Y.start[j]; l < Y.start[j + 1]; ++l) {
-          const int c = Y.col[l];
-          int& at = marker[static_cast<std::size_t>(c)];
+      const std::size_t base = fill ? static_cast<std::size_t>(C.start[I]) : 0;
+      for (std::size_t q = 0; q < rn; ++q) {
+        const std::size_t j = static_cast<std::size_t>(s.ra_col[q]);
+        const double v = s.ra_val[q];
+        for (int l = P.start[j]; l < P.start[j + 1]; ++l) {
+          const int c = P.col[l];
+          int& at = s.coarse_at[static_cast<std::size_t>(c)];
           if (!fill) {
             if (at != row) { at = row; ++n; }
             continue;
@@ -345,22 +370,22 @@ void AmgPreconditioner::multiply(const CsrView& X, const CsrView& Y, CsrMatrix& 
           if (at < static_cast<int>(base)) {
             at = static_cast<int>(base) + n;
             C.col[base + static_cast<std::size_t>(n)] = c;
-            C.val[base + static_cast<std::size_t>(n)] = a * Y.val[l];
+            C.val[base + static_cast<std::size_t>(n)] = v * P.val[l];
             ++n;
           } else {
-            C.val[static_cast<std::size_t>(at)] += a * Y.val[l];
+            C.val[static_cast<std::size_t>(at)] += v * P.val[l];
           }
         }
       }
-      if (!fill) C.start[i + 1] = n;
+      if (!fill) C.start[I + 1] = n;
     }
   };
-  for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, false); });
+  for_blocks(coarse, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, false); });
   C.start[0] = 0;
-  for (std::size_t i = 0; i < X.rows; ++i) C.start[i + 1] += C.start[i];
-  resize_for_overwrite(C.col, static_cast<std::size_t>(C.start[X.rows]));
-  resize_for_overwrite(C.val, static_cast<std::size_t>(C.start[X.rows]));
-  for_blocks(X.rows, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, true); });
+  for (std::size_t I = 0; I < coarse; ++I) C.start[I + 1] += C.start[I];
+  resize_for_overwrite(C.col, static_cast<std::size_t>(C.start[coarse]));
+  resize_for_overwrite(C.val, static_cast<std::size_t>(C.start[coarse]));
+  for_blocks(coarse, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) { each_row(b, begin, end, true); });
 }
 
 double AmgPreconditioner::operator_complexity() const {

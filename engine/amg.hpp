@@ -71,6 +71,20 @@ struct CsrView {
   std::size_t nonzeros() const { return rows ? static_cast<std::size_t>(start[rows]) : 0; }
 };
 
+// Scratch of galerkin_product, one per block of coarse rows (kept between builds).
+struct GalerkinScratch {
+  std::vector<int> fine_at;           // (R A)_I: where fine column j sits in ra_col, or -1
+  std::vector<int> coarse_at;         // C's row I: where coarse column c sits, or before its start
+  std::vector<int> ra_col;            // (R A)_I's columns (first-touch order) and values
+  std::vector<double> ra_val;
+};
+
+// The Galerkin coarse operator C = R A P (R = P^T, given), row by row as (R A) P, without storing
+// A P or R A. Rows split into `blocks` static blocks (one scratch each); columns within a row come
+// in first-touch order, so C does not depend on the block count.
+void galerkin_product(const CsrView& A, const CsrView& P, const CsrView& R, CsrMatrix& C, std::size_t blocks,
+                      std::vector<GalerkinScratch>& scratch);
+
 class AmgPreconditioner {
  public:
   // A V-cycle smooths at least once on the way down and once on the way up (its first sweep also
@@ -115,7 +129,6 @@ class AmgPreconditioner {
   double smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, bool rz, Team& team) const;
   double cycle(std::size_t level, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool rz, Team& team) const;
   void size_scratch();  // the levels' V-cycle vectors, sized once per build (a team cannot resize them)
-  void multiply(const CsrView& X, const CsrView& Y, CsrMatrix& C);
 
   AmgOptions options_;
   std::vector<Level> levels_;  // the first used_ are this build's
@@ -123,10 +136,9 @@ class AmgPreconditioner {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
   std::vector<int> aggregate_, first_pass_, strong_start_, strong_, row_slot_, row_room_;
-  std::vector<std::vector<int>> markers_;  // one column marker per row block
+  std::vector<GalerkinScratch> galerkin_;  // one per block of coarse rows
   std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
-  CsrMatrix ap_;  // A P of the level being coarsened: only R (A P) is kept, so one for all levels
 };
 
 struct CgSummary {

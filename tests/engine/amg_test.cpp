@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -276,4 +277,83 @@ TEST_CASE("An AMG refresh equals a build on the same matrix and still preconditi
   const int n_fresh = iterations(fresh), n_refreshed = iterations(refreshed);
   INFO("fresh " << n_fresh << ", refreshed " << n_refreshed << " iterations");
   CHECK(n_refreshed <= 1.5 * n_fresh);
+}
+
+namespace {
+
+// A prolongator of the shape the build makes: each fine row of an n x n grid carries its 2 x 2
+// aggregate with weight 1 - omega-ish and, for some rows, a neighbouring aggregate with a small
+// weight (the smoothing's reach), values drawn at random so that no two entries are alike.
+SparseRows test_prolongator(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(0.05, 0.4);
+  const int na = (n + 1) / 2;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int row = i * n + j, own = (i / 2) * na + j / 2;
+      t.emplace_back(row, own, 1.0 - u(gen));
+      if (i % 2 == 1 && i / 2 + 1 < na) t.emplace_back(row, own + na, u(gen));
+      if (j % 2 == 1 && j / 2 + 1 < na) t.emplace_back(row, own + 1, u(gen));
+    }
+  SparseRows P(n * n, na * na);
+  P.setFromTriplets(t.begin(), t.end());
+  P.makeCompressed();
+  return P;
+}
+
+CsrView view(const SparseRows& M) {
+  return {static_cast<std::size_t>(M.rows()), static_cast<std::size_t>(M.cols()), M.outerIndexPtr(), M.innerIndexPtr(),
+          M.valuePtr()};
+}
+
+// C from galerkin_product against Eigen's R A P; each row's columns distinct.
+void check_galerkin(const SparseRows& A, const SparseRows& P, std::size_t blocks, CsrMatrix& C) {
+  const SparseRows R = SparseRows(P.transpose());
+  std::vector<GalerkinScratch> scratch;
+  galerkin_product(view(A), view(P), view(R), C, blocks, scratch);
+  const SparseRows expected = SparseRows(R * A * P);
+  REQUIRE(C.rows == static_cast<std::size_t>(expected.rows()));
+  REQUIRE(C.cols == static_cast<std::size_t>(expected.cols()));
+  const double scale = expected.coeffs().cwiseAbs().maxCoeff();
+  // Sums of some hundred products taken in another order: round-off of a few ulps of the largest entry.
+  constexpr double kRoundOff = 1e-13;
+  std::vector<Eigen::Triplet<double>> t;
+  for (std::size_t I = 0; I < C.rows; ++I) {
+    std::vector<int> cols(C.col.begin() + C.start[I], C.col.begin() + C.start[I + 1]);
+    std::sort(cols.begin(), cols.end());
+    REQUIRE(std::adjacent_find(cols.begin(), cols.end()) == cols.end());
+    for (int k = C.start[I]; k < C.start[I + 1]; ++k) t.emplace_back(static_cast<int>(I), C.col[k], C.val[k]);
+  }
+  SparseRows ours(expected.rows(), expected.cols());
+  ours.setFromTriplets(t.begin(), t.end());
+  const SparseRows difference = SparseRows(ours - expected);
+  CHECK(difference.coeffs().cwiseAbs().maxCoeff() <= kRoundOff * scale);
+  CHECK(static_cast<Eigen::Index>(C.start[C.rows]) == expected.nonZeros());
+}
+
+}  // namespace
+
+TEST_CASE("The Galerkin product R A P is that of Eigen, whatever the block split", "[amg]") {
+  SECTION("a small grid, rows split in 1 and 3 blocks") {
+    const SparseRows A = mps_laplacian(24), P = test_prolongator(24, 11);
+    CsrMatrix one, three;
+    check_galerkin(A, P, 1, one);
+    check_galerkin(A, P, 3, three);
+    CHECK(one.start == three.start);
+    CHECK(one.col == three.col);
+    CHECK(one.val == three.val);
+  }
+  SECTION("coarse rows enough for the parallel blocks (>= 4,096), 1 and 2 threads") {
+    const SparseRows A = mps_laplacian(140), P = test_prolongator(140, 12);
+    REQUIRE(P.cols() >= 4096);
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(2);
+    CsrMatrix one, two;
+    check_galerkin(A, P, 1, one);
+    check_galerkin(A, P, 2, two);
+    omp_set_num_threads(before);
+    CHECK(one.col == two.col);
+    CHECK(one.val == two.val);
+  }
 }
