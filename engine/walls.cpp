@@ -436,6 +436,7 @@ template <int D>
 struct MirrorSums {
   typedef double V2 __attribute__((vector_size(16)));  // two points
   std::vector<V2> x[D], u[D], support;
+  std::vector<Vec<D>> mirror;  // m, r_k' - r_i of the particle's stamp points (sized by the caller)
   void resize(std::size_t pairs) {
     if (support.size() >= pairs) return;
     support.resize(pairs);
@@ -494,9 +495,13 @@ class GStoP final : public WallModel<D> {
       return slots;
     });
     parallel_for(n, [&](std::size_t i) {
-      // 1. The stamp points within re and not behind a nearer contact's plane, with their mirrors.
+      // 1. The stamp points within re and not behind a nearer contact's plane, with their mirrors
+      // (kept in the thread's scratch: only step 2 reads them).
       const int first = out.offsets[i];
       int k = first;
+      MirrorSums<D>& sums = mirror_sums<D>();
+      if (sums.mirror.size() < static_cast<std::size_t>(out.offsets[i + 1] - first))
+        sums.mirror.resize(static_cast<std::size_t>(out.offsets[i + 1] - first));
       const auto& cs = contacts.contact[i];
       // In an acute corner the mirror test does not apply: the fluid there is itself a thin wedge,
       // so the mirror images, even reflected through both walls, find little support and most of
@@ -535,7 +540,7 @@ class GStoP final : public WallModel<D> {
                 if (behind > 0.0) mirror -= 2.0 * behind * cs[e].normal;
               }
               out.offset[k] = off;
-              out.mirror[k] = mirror;
+              sums.mirror[static_cast<std::size_t>(k - first)] = mirror;
               out.weight[k] = w;
               out.source[k] = -1;
               out.pressure_offset[k] = rho * g_apparent.dot(off);
@@ -555,14 +560,13 @@ class GStoP final : public WallModel<D> {
       // The points are taken two at a time (GCC vector types: SSE2 on x86-64, scalar code where a
       // target has no vector unit); an odd count is padded with a point far from everything,
       // whose weights are zero.
-      MirrorSums<D>& sums = mirror_sums<D>();
       const int pairs = (m + 1) / 2;
       sums.resize(static_cast<std::size_t>(pairs));
       constexpr double kFar = 1e30;  // m: no particle lies within re of it
       for (int p = 0; p < 2 * pairs; ++p) {
         const int h = p / 2, lane = p % 2;
         if (p < m) {
-          const Vec<D>& mirror = out.mirror[first + p];
+          const Vec<D>& mirror = sums.mirror[static_cast<std::size_t>(p)];
           const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
           sums.support[h][lane] = w;
           for (int a = 0; a < D; ++a) {
@@ -617,7 +621,6 @@ class GStoP final : public WallModel<D> {
         const int from = first + p;
         if (k != from) {
           out.offset[k] = out.offset[from];
-          out.mirror[k] = out.mirror[from];
           out.weight[k] = out.weight[from];
           out.pressure_offset[k] = out.pressure_offset[from];
           out.contact[k] = out.contact[from];
@@ -678,7 +681,6 @@ class Erp final : public WallModel<D> {
           for (int e = 0; e < c; ++e)
             if (off.dot(cs[e].normal) > cs[e].distance) return;  // behind an earlier wall: already mirrored there
           out.offset[k] = off;
-          out.mirror[k] = positions[j] - positions[i];
           out.weight[k] = w;
           out.source[k] = j;
           out.pressure_offset[k] = rho * g_apparent.dot(image - positions[j]);

@@ -161,7 +161,6 @@ struct VirtualPoints {
   std::vector<int> offsets;  // N + 1: points of i occupy [offsets[i], offsets[i] + count[i])
   std::vector<int> count;
   std::vector<Vec<D>> offset;          // m, r_k - r_i
-  std::vector<Vec<D>> mirror;          // m, r_k' - r_i: where the fluid velocity is sampled (eq. 35)
   std::vector<double> weight;          // w(|r_k - r_i|), times G-StoP's support fade (walls.cpp, kMirrorFadeLow)
   std::vector<int> source;             // -1: the pressure comes from i itself; else from fluid particle j
   std::vector<double> pressure_offset;  // Pa, P_k = P_source + pressure_offset
@@ -178,7 +177,7 @@ struct VirtualPoints {
     offsets[0] = 0;
     for (std::size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + bound(i);
     const std::size_t capacity = static_cast<std::size_t>(offsets[n]);
-    for (auto* v : {&offset, &mirror, &velocity}) v->resize(capacity);
+    for (auto* v : {&offset, &velocity}) v->resize(capacity);
     weight.resize(capacity);
     source.resize(capacity);
     pressure_offset.resize(capacity);
