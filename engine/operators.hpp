@@ -108,8 +108,8 @@ std::size_t free_surface(const Model<D>& model, const std::vector<Vec<D>>& pos, 
         bool within_angle = false, into_every_wall = true;
         int walls_near = 0;
         for (int c = 0; contacts && c < contacts->count[i]; ++c) {
-          if (contacts->contact[i][c].distance > kWallSideReach * model.l0) continue;
-          const double cosine = -f.dot(contacts->contact[i][c].normal);  // |normal| = 1; this is |f| cos
+          if (contacts->of(i)[c].distance > kWallSideReach * model.l0) continue;
+          const double cosine = -f.dot(contacts->of(i)[c].normal);  // |normal| = 1; this is |f| cos
           within_angle = within_angle || cosine >= kWallSideCos * fn;
           into_every_wall = into_every_wall && cosine > 0.0;
           ++walls_near;
@@ -351,7 +351,7 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
       if (approach > 0.0) d -= f * 0.5 * approach * nr;
     }
     for (int c = 0; c < contacts.count[i]; ++c) {
-      const WallContact<D>& ct = contacts.contact[i][c];
+      const WallContact<D>& ct = contacts.of(i)[c];
       if (2.0 * ct.distance >= dc) continue;  // the mirror image of i is the partner
       const double approach = (u[i] - wallset.velocity(static_cast<std::size_t>(ct.wall), pos[i] + ct.distance * ct.normal)).dot(ct.normal);
       if (approach > 0.0) d -= f * approach * ct.normal;

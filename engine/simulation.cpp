@@ -113,9 +113,8 @@ void Simulation<D>::reorder() {
   permute(p.type, order_, scratch_u8_);
   permute(p.is_surface, order_, scratch_u8_);
   permute(p.id, order_, scratch_u32_);
-  // Wall contacts travel with their particles. Their slots are the largest field (4 contacts per
-  // particle): permuted in place, without a copy (about 200 bytes per particle in 3D).
-  permute_in_place(contacts_.contact, order_, scratch_u8_);
+  // Wall contacts travel with their particles; their pool is laid out anew in the new order.
+  contacts_.permute(order_, scratch_u8_);
   permute(contacts_.count, order_, scratch_u8_);
   permute(contacts_.clearance, order_, scratch_double_);
   permute(contacts_.anchor, order_, scratch_vec_);

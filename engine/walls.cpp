@@ -172,13 +172,65 @@ bool WallSet<D>::is_inside_tank(const Vec<D>& p) const {
 
 template <int D>
 void WallContacts<D>::resize(std::size_t n) {
-  contact.resize(n);
+  for (std::size_t i = n; i < slot.size(); ++i)
+    if (slot[i] >= 0) free_slots.push_back(slot[i]);
+  slot.resize(n, -1);
   count.resize(n, 0);
   clearance.resize(n, 0.0);
   anchor.resize(n, Vec<D>::Zero());
   travel_at_anchor.resize(n, 0.0);
   anchor_body.resize(n, Vec<D>::Zero());
   reach.resize(n, 0.0);
+}
+
+template <int D>
+typename WallContacts<D>::Slots& WallContacts<D>::hold(std::size_t i) {
+  if (slot[i] < 0) {
+    if (!free_slots.empty()) {
+      slot[i] = free_slots.back();
+      free_slots.pop_back();
+    } else {
+      // Grown with headroom, not doubled: the pool is the largest wall array, and a reallocation
+      // holds both blocks at once.
+      if (pool.size() == pool.capacity()) pool.reserve(with_headroom(pool.size() + 64));
+      slot[i] = static_cast<int>(pool.size());
+      pool.emplace_back();
+    }
+  }
+  return pool[static_cast<std::size_t>(slot[i])];
+}
+
+template <int D>
+void WallContacts<D>::release_unused() {
+  for (std::size_t i = 0; i < slot.size(); ++i)
+    if (slot[i] >= 0 && count[i] == 0) {
+      free_slots.push_back(slot[i]);
+      slot[i] = -1;
+    }
+}
+
+template <int D>
+void WallContacts<D>::compact(std::vector<std::uint8_t>& done) {
+  // Every held entry is some particle's (release_unused ran after the last update): count may not
+  // have been permuted yet, so it is not read here.
+  order_.clear();
+  for (std::size_t i = 0; i < slot.size(); ++i)
+    if (slot[i] >= 0) {
+      order_.push_back(slot[i]);
+      slot[i] = static_cast<int>(order_.size() - 1);
+    }
+  const std::size_t held = order_.size();
+  order_.insert(order_.end(), free_slots.begin(), free_slots.end());  // completes the permutation
+  permute_in_place(pool, order_, done);
+  pool.resize(held);
+  free_slots.clear();
+  // A pool that once held far more (the first query, which sees every particle) gives the room back.
+  if (pool.capacity() > 2 * with_headroom(held)) {
+    std::vector<Slots> smaller;
+    smaller.reserve(with_headroom(held));
+    smaller.assign(pool.begin(), pool.end());
+    pool.swap(smaller);
+  }
 }
 
 template <int D>
@@ -242,7 +294,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
   // their primitives. Returns false where a query is needed.
   auto reuse_contacts = [&](std::size_t i, const Vec<D>& p) {
     const int count = contacts.count[i];
-    auto& cs = contacts.contact[i];
+    auto& cs = contacts.pool[static_cast<std::size_t>(contacts.slot[i])];
     const int w = cs[0].wall;
     for (int c = 1; c < count; ++c)
       if (cs[c].wall != w) return false;
@@ -264,11 +316,19 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     for (int c = 0; c < count; ++c) cs[c] = fresh[c];
     return true;
   };
+  // A lower bound of i's distance to every wall (its clearance at the anchor, less the moves since).
+  auto bound_of = [&](std::size_t i) {
+    return contacts.clearance[i] - (positions[i] - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
+  };
+  // Every particle that may come out with contacts holds a pool entry before the parallel pass, which
+  // then writes only into its own; those left without are given back after it.
+  for (std::size_t i = 0; i < n; ++i)
+    if (contacts.slot[i] < 0 && !(only && !(*only)[i]) && !(bound_of(i) > re)) contacts.hold(i);
   using Counts = std::pair<std::size_t, std::size_t>;  // (queried, reused)
   const Counts done = parallel_reduce(n, Counts{0, 0}, [&](std::size_t i) -> Counts {
     if (only && !(*only)[i]) return {0, 0};
     const Vec<D>& p = positions[i];
-    const double bound = contacts.clearance[i] - (p - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
+    const double bound = bound_of(i);
     if (bound > re) {
       contacts.count[i] = 0;
       return {0, 0};
@@ -307,13 +367,15 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     contacts.clearance[i] = total > 0 ? all[0].c.distance : query_radius;
     contacts.anchor[i] = p;
     contacts.travel_at_anchor[i] = travel;
-    const int accepted = accept_contacts<D>(all, total, p, re, tol, contacts.contact[i], reach);
+    auto& cs = contacts.pool[static_cast<std::size_t>(contacts.slot[i])];
+    const int accepted = accept_contacts<D>(all, total, p, re, tol, cs, reach);
     contacts.count[i] = static_cast<std::uint8_t>(accepted);
     contacts.reach[i] = reach;
     if (accepted > 0)
-      contacts.anchor_body[i] = from3<D>(walls.to_body(static_cast<std::size_t>(contacts.contact[i][0].wall), to3<D>(p)));
+      contacts.anchor_body[i] = from3<D>(walls.to_body(static_cast<std::size_t>(cs[0].wall), to3<D>(p)));
     return {1, 0};
   }, [](Counts a, Counts b) { return Counts{a.first + b.first, a.second + b.second}; });
+  contacts.release_unused();
   return WallQueryStats{done.first, n - done.first - done.second, done.second};
 }
 
@@ -380,7 +442,7 @@ GuardStats keep_clearance(const WallSet<D>& walls, const Model<D>& model, const 
     contacts.stale[i] = 0;
     Vec<D> target = positions[i];
     for (int c = 0; c < contacts.count[i]; ++c) {
-      const WallContact<D>& ct = contacts.contact[i][c];
+      const WallContact<D>& ct = contacts.of(i)[c];
       if (ct.distance >= guard) continue;
       target -= (guard - ct.distance) * ct.normal;
       const Vec<D> u_wall = walls.velocity(static_cast<std::size_t>(ct.wall), positions[i] + ct.distance * ct.normal);
@@ -484,7 +546,7 @@ class GStoP final : public WallModel<D> {
       int slots = 0;
       const int bmax = (D == 3) ? half : 0;
       for (int c = 0; c < contacts.count[i]; ++c) {
-        const double d = contacts.contact[i][c].distance;
+        const double d = contacts.of(i)[c].distance;
         for (int m = 0; m < layers; ++m) {
           const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
           for (int a = -half; a <= half; ++a)
@@ -502,7 +564,7 @@ class GStoP final : public WallModel<D> {
       MirrorSums<D>& sums = mirror_sums<D>();
       if (sums.mirror.size() < static_cast<std::size_t>(out.offsets[i + 1] - first))
         sums.mirror.resize(static_cast<std::size_t>(out.offsets[i + 1] - first));
-      const auto& cs = contacts.contact[i];
+      const auto& cs = contacts.of(i);
       // In an acute corner the mirror test does not apply: the fluid there is itself a thin wedge,
       // so the mirror images, even reflected through both walls, find little support and most of
       // the stamp would be dropped. The tip particle then lacks up to two thirds of its number
@@ -664,7 +726,7 @@ class Erp final : public WallModel<D> {
     const double re = model.re, rho = model.fluid.density;
     parallel_for(n, [&](std::size_t i) {
       int k = out.offsets[i];
-      const auto& cs = contacts.contact[i];
+      const auto& cs = contacts.of(i);
       for (int c = 0; c < contacts.count[i]; ++c) {
         const Vec<D>& nh = cs[c].normal;
         const Vec<D> q = positions[i] + cs[c].distance * nh;  // the wall point nearest i

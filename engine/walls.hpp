@@ -83,9 +83,16 @@ class WallSet {
   double travel_ = 0.0;
 };
 
+// The wall contacts of every particle, and what tells when they must be queried again.
+// The contacts themselves sit in a pool that only particles with contacts hold an entry of (in the
+// 3D tank at l0 = 0.01 m about 30 % of them): 4 slots of 40 bytes for every particle were 160
+// bytes a particle at the run's peak (docs/validation.md, "Peak memory").
 template <int D>
 struct WallContacts {
-  std::vector<std::array<WallContact<D>, kMaxContacts>> contact;
+  using Slots = std::array<WallContact<D>, kMaxContacts>;
+  std::vector<int> slot;            // each particle's pool entry, -1 for none; held exactly when count > 0
+  std::vector<Slots> pool;
+  std::vector<int> free_slots;      // pool entries no particle holds
   std::vector<std::uint8_t> count;  // contacts of each particle (0 = far from every wall)
   std::vector<double> clearance;    // m, distance to the nearest wall seen at anchor (a lower bound there)
   std::vector<Vec<D>> anchor;       // m, where the last query was made
@@ -98,7 +105,31 @@ struct WallContacts {
   std::vector<std::uint8_t> stale;  // scratch: 1 where a particle was moved after its query
   void resize(std::size_t n);
   void invalidate();  // forces a query for every particle
+
+  // The contacts of i, of which the first count[i] are set.
+  const Slots& of(std::size_t i) const { return slot[i] >= 0 ? pool[static_cast<std::size_t>(slot[i])] : none_; }
+  // The pool entry of i, given one if it has none (serial code only: the pool may grow).
+  Slots& hold(std::size_t i);
+  // Gives back the entries of particles left without contacts (serial).
+  void release_unused();
+  // After the particles were permuted (particle i is the old particle order[i]): entries follow their
+  // particles and the pool is laid out anew in particle order, without free entries, so that a pass
+  // over the particles reads it in order. done: one byte per entry of scratch.
+  template <class Index>
+  void permute(const std::vector<Index>& order, std::vector<std::uint8_t>& done);
+
+ private:
+  void compact(std::vector<std::uint8_t>& done);
+  static inline const Slots none_{};
+  std::vector<int> order_;  // scratch of compact
 };
+
+template <int D>
+template <class Index>
+void WallContacts<D>::permute(const std::vector<Index>& order, std::vector<std::uint8_t>& done) {
+  permute_in_place(slot, order, done);
+  compact(done);
+}
 
 struct WallQueryStats {
   std::size_t queries = 0;  // particles whose lower bound required a query
@@ -128,7 +159,7 @@ bool separated_by_wall(const std::vector<Vec<D>>& positions, const WallContacts<
                        std::size_t b) {
   auto behind = [&](std::size_t from, std::size_t other) {
     for (int c = 0; c < contacts.count[from]; ++c) {
-      const WallContact<D>& ct = contacts.contact[from][static_cast<std::size_t>(c)];
+      const WallContact<D>& ct = contacts.of(from)[static_cast<std::size_t>(c)];
       if ((positions[other] - positions[from]).dot(ct.normal) > ct.distance) return true;
     }
     return false;

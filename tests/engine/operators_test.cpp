@@ -198,7 +198,7 @@ bool cut_below_is_surface(const std::vector<Vec<2>>& normals, double* n_ratio = 
   WallContacts<2> contacts;
   contacts.resize(pts.size());
   for (auto& c : contacts.count) c = 0;
-  for (std::size_t c = 0; c < normals.size(); ++c) contacts.contact[0][c] = {normals[c].normalized(), wall_distance_l0 * l0, 0, 0};
+  for (std::size_t c = 0; c < normals.size(); ++c) contacts.hold(0)[c] = {normals[c].normalized(), wall_distance_l0 * l0, 0, 0};
   contacts.count[0] = static_cast<std::uint8_t>(normals.size());
   std::vector<std::uint8_t> surface;
   free_surface<2>(model, pts, list, nullptr, &contacts, n, count, surface);

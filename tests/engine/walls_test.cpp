@@ -86,7 +86,7 @@ FloorCase<D> floor_case(const std::string& stamp, double d_over_l0) {
 TEMPLATE_TEST_CASE_SIG("paper stamp: 9 points in 3D, 3 in 2D, all in the plane mirroring the particle", "[walls]", ((int D), D), 2, 3) {
   const FloorCase<D> c = floor_case<D>("paper", 0.5);
   REQUIRE(c.contacts.count[0] == 1);
-  const WallContact<D>& ct = c.contacts.contact[0][0];
+  const WallContact<D>& ct = c.contacts.of(0)[0];
   CHECK(ct.distance == Approx(0.005).epsilon(1e-12));
   CHECK(ct.normal[D - 1] == Approx(-1.0));
   REQUIRE(c.points.count[0] == (D == 3 ? 9 : 3));
@@ -367,8 +367,8 @@ TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to eve
     INFO("particle at " << pts[i].transpose() << ", |p| = " << pts[i].norm());
     REQUIRE(contacts.count[i] == expected.size());
     for (std::size_t k = 0; k < expected.size(); ++k) {
-      CHECK(contacts.contact[i][k].distance == Approx(expected[k].distance).margin(1e-12));
-      CHECK((contacts.contact[i][k].normal - expected[k].normal).norm() < 1e-9);
+      CHECK(contacts.of(i)[k].distance == Approx(expected[k].distance).margin(1e-12));
+      CHECK((contacts.of(i)[k].normal - expected[k].normal).norm() < 1e-9);
     }
     two += expected.size() == 2;
     one += expected.size() == 1;
@@ -417,7 +417,7 @@ TEST_CASE("reused wall contacts stay within twice the distance moved of exact qu
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (reused.count[i] == 0 || exact.count[i] == 0) continue;
       const double moved = (pts[i] - reused.anchor[i]).norm();
-      const double error = reused.contact[i][0].distance - exact.contact[i][0].distance;
+      const double error = reused.of(i)[0].distance - exact.of(i)[0].distance;
       INFO("particle " << i << " step " << step << ", moved " << moved << " m since its query");
       REQUIRE(error >= -1e-12);  // the kept facet is never nearer than the nearest
       REQUIRE(error <= 2.0 * moved + 1e-12);
@@ -567,4 +567,109 @@ TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees 
   INFO("largest pressure " << largest << " Pa, largest difference " << difference << " Pa");
   CHECK(largest > 0.1 * rho_g_h);
   CHECK(difference < kSolverAgreement * rho_g_h);
+}
+
+namespace {
+
+// The pool's contract (walls.hpp, WallContacts): an entry is held exactly by the particles with
+// contacts, no entry by two, and every entry is either held or free.
+void check_pool(const WallContacts<3>& c) {
+  std::size_t held = 0;
+  std::vector<int> seen(c.pool.size(), 0);
+  for (std::size_t i = 0; i < c.slot.size(); ++i) {
+    INFO("particle " << i);
+    REQUIRE((c.slot[i] >= 0) == (c.count[i] > 0));
+    if (c.slot[i] < 0) continue;
+    REQUIRE(static_cast<std::size_t>(c.slot[i]) < c.pool.size());
+    REQUIRE(++seen[static_cast<std::size_t>(c.slot[i])] == 1);
+    ++held;
+  }
+  for (int f : c.free_slots) REQUIRE(++seen[static_cast<std::size_t>(f)] == 1);
+  CHECK(held + c.free_slots.size() == c.pool.size());
+}
+
+void check_same_contacts(const WallContacts<3>& a, std::size_t i, const WallContacts<3>& b, std::size_t j) {
+  INFO("particle " << i << " against " << j);
+  REQUIRE(a.count[i] == b.count[j]);
+  for (int k = 0; k < a.count[i]; ++k) {
+    CHECK(a.of(i)[k].distance == b.of(j)[k].distance);
+    CHECK(a.of(i)[k].normal == b.of(j)[k].normal);
+    CHECK(a.of(i)[k].primitive == b.of(j)[k].primitive);
+  }
+}
+
+}  // namespace
+
+// Particles inside a thin shell, some within re of it and most farther in, drifting outwards: the
+// contacts kept in the pool equal fresh queries at every step, the pool holds entries for the
+// particles near the wall only, and a permutation of the particles carries their contacts along and
+// lays the pool out in particle order.
+TEST_CASE("wall contacts live in a pool held only near walls, and follow a permutation of the particles", "[walls]") {
+  ModelOptions o;
+  o.l0 = 0.002;
+  o.wall_reuse_distance = 0.0;  // every query exact, so kept contacts can be compared with fresh ones
+  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const double r = 0.05, gap = 0.003;
+  WallSet<3> walls;
+  walls.add("shell", geo::make_triangle_index(thin_shell(r, gap)), false);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> radius(r - 8.0 * model.re, r - 0.2 * model.l0);
+  std::vector<Vec<3>> pts;
+  for (int k = 0; k < 500; ++k) pts.push_back(radius(rng) * Vec<3>(g(rng), g(rng), g(rng)).normalized());
+  WallContacts<3> kept;
+  kept.resize(pts.size());
+  kept.invalidate();
+  auto fresh_at = [&](const std::vector<Vec<3>>& at) {
+    WallContacts<3> f;
+    f.resize(at.size());
+    f.invalidate();
+    update_contacts(walls, model, at, f);
+    return f;
+  };
+  std::vector<std::uint8_t> done;
+  for (int step = 0; step < 12; ++step) {
+    INFO("step " << step);
+    update_contacts(walls, model, pts, kept);
+    check_pool(kept);
+    const WallContacts<3> fresh = fresh_at(pts);
+    std::size_t near = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      check_same_contacts(kept, i, fresh, i);
+      near += kept.count[i] > 0;
+    }
+    REQUIRE(near > 0);
+    REQUIRE(near < pts.size() / 2);  // the case has particles far from the wall, as a tank has
+    if (step % 4 == 3) {
+      // A permutation, as the Morton sort makes: particle i becomes the old particle order[i].
+      std::vector<std::uint32_t> order(pts.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
+      std::shuffle(order.begin(), order.end(), rng);
+      const WallContacts<3> before = kept;
+      auto gather = [&](auto& field) {
+        auto copy = field;
+        for (std::size_t i = 0; i < order.size(); ++i) field[i] = copy[order[i]];
+      };
+      gather(pts);
+      gather(kept.count);
+      gather(kept.clearance);
+      gather(kept.anchor);
+      gather(kept.travel_at_anchor);
+      gather(kept.anchor_body);
+      gather(kept.reach);
+      kept.permute(order, done);
+      check_pool(kept);
+      CHECK(kept.free_slots.empty());
+      CHECK(kept.pool.size() == near);
+      int last = -1;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        check_same_contacts(kept, i, before, order[i]);
+        if (kept.slot[i] < 0) continue;
+        CHECK(kept.slot[i] == last + 1);  // laid out in particle order
+        last = kept.slot[i];
+      }
+    }
+    // Outwards by 0.3 l0 a step: particles come within re of the shell and take entries.
+    for (Vec<3>& p : pts) p += 0.3 * o.l0 * p.normalized();
+  }
 }
