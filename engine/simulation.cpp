@@ -106,21 +106,25 @@ void Simulation<D>::reorder() {
   std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
     return sort_key_[a] != sort_key_[b] ? sort_key_[a] < sort_key_[b] : p.id[a] < p.id[b];
   });
-  permute(p.position, order_, scratch_vec_);
-  permute(p.velocity, order_, scratch_vec_);
-  permute(p.pressure, order_, scratch_double_);
-  permute(p.number_density, order_, scratch_double_);
+  // The step's own work vectors are the scratch: at the sort, before the step writes them, they
+  // hold nothing (a per-particle copy of positions and of pressures less, 32 bytes a particle in 3D).
+  std::vector<Vec<D>>& scratch_vec = vec_a_;
+  std::vector<double>& scratch_double = divergence_;
+  permute(p.position, order_, scratch_vec);
+  permute(p.velocity, order_, scratch_vec);
+  permute(p.pressure, order_, scratch_double);
+  permute(p.number_density, order_, scratch_double);
   permute(p.type, order_, scratch_u8_);
   permute(p.is_surface, order_, scratch_u8_);
   permute(p.id, order_, scratch_u32_);
   // Wall contacts travel with their particles; their pool is laid out anew in the new order.
   contacts_.permute(order_, scratch_u8_);
   permute(contacts_.count, order_, scratch_u8_);
-  permute(contacts_.clearance, order_, scratch_double_);
-  permute(contacts_.anchor, order_, scratch_vec_);
-  permute(contacts_.travel_at_anchor, order_, scratch_double_);
-  permute(contacts_.anchor_body, order_, scratch_vec_);
-  permute(contacts_.reach, order_, scratch_double_);
+  permute(contacts_.clearance, order_, scratch_double);
+  permute(contacts_.anchor, order_, scratch_vec);
+  permute(contacts_.travel_at_anchor, order_, scratch_double);
+  permute(contacts_.anchor_body, order_, scratch_vec);
+  permute(contacts_.reach, order_, scratch_double);
   ppe_.forget_preconditioner();
 }
 

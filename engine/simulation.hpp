@@ -93,8 +93,6 @@ class Simulation {
   std::vector<int> count_;
   std::vector<std::uint64_t> sort_key_;
   std::vector<std::uint32_t> order_, scratch_u32_;
-  std::vector<Vec<D>> scratch_vec_;
-  std::vector<double> scratch_double_;
   std::vector<std::uint8_t> scratch_u8_;
 };
 
