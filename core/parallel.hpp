@@ -12,6 +12,8 @@
 namespace slosh {
 
 inline int thread_count() { return omp_get_max_threads(); }
+// The calling thread's number inside a parallel loop, in [0, thread_count()).
+inline int thread_index() { return omp_get_thread_num(); }
 
 // Work is handed out as threads become free, not split evenly in advance: the cores of a shared or
 // virtual machine (or a hybrid CPU) do not run at one speed, and an even split waits for the slowest.

@@ -190,9 +190,7 @@ typename WallContacts<D>::Slots& WallContacts<D>::hold(std::size_t i) {
       slot[i] = free_slots.back();
       free_slots.pop_back();
     } else {
-      // Grown with headroom, not doubled: the pool is the largest wall array, and a reallocation
-      // holds both blocks at once.
-      if (pool.size() == pool.capacity()) pool.reserve(with_headroom(pool.size() + 64));
+      make_room(1);
       slot[i] = static_cast<int>(pool.size());
       pool.emplace_back();
     }
@@ -200,18 +198,44 @@ typename WallContacts<D>::Slots& WallContacts<D>::hold(std::size_t i) {
   return pool[static_cast<std::size_t>(slot[i])];
 }
 
+// Grown with headroom, not doubled: the pool is the largest wall array, and a reallocation holds
+// both blocks at once.
 template <int D>
-void WallContacts<D>::release_unused() {
-  for (std::size_t i = 0; i < slot.size(); ++i)
-    if (slot[i] >= 0 && count[i] == 0) {
-      free_slots.push_back(slot[i]);
-      slot[i] = -1;
-    }
+void WallContacts<D>::make_room(std::size_t entries) {
+  const std::size_t from_free = std::min(entries, free_slots.size());
+  const std::size_t needed = pool.size() + (entries - from_free);
+  if (needed > pool.capacity()) pool.reserve(with_headroom(needed));
+}
+
+// Departures first, so that arrivals can take their entries; both in particle order, so that the
+// pool's layout does not depend on which thread ran which particle. A list that once held far more
+// (the first query, which sees every particle) gives its room back.
+template <int D>
+void WallContacts<D>::settle() {
+  handover_.clear();
+  for (const auto& list : departures) handover_.insert(handover_.end(), list.begin(), list.end());
+  std::sort(handover_.begin(), handover_.end());
+  for (std::uint32_t i : handover_) {
+    free_slots.push_back(slot[i]);
+    slot[i] = -1;
+  }
+  arriving_.clear();
+  for (const auto& list : arrivals)
+    for (const Arrival& a : list) arriving_.push_back(&a);
+  if (!arriving_.empty()) {
+    std::sort(arriving_.begin(), arriving_.end(), [](const Arrival* a, const Arrival* b) { return a->particle < b->particle; });
+    make_room(arriving_.size());
+    for (const Arrival* a : arriving_) hold(a->particle) = a->contacts;
+  }
+  constexpr std::size_t kKeptArrivals = 1024;  // room kept per thread: the arrivals of a busy step
+  for (auto& list : arrivals)
+    if (list.capacity() > kKeptArrivals) std::vector<Arrival>().swap(list);
+  if (arriving_.capacity() > kKeptArrivals) std::vector<const Arrival*>().swap(arriving_);
 }
 
 template <int D>
 void WallContacts<D>::compact(std::vector<std::uint8_t>& done) {
-  // Every held entry is some particle's (release_unused ran after the last update): count may not
+  // Every held entry is some particle's (settle ran after the last update): count may not
   // have been permuted yet, so it is not read here.
   order_.clear();
   for (std::size_t i = 0; i < slot.size(); ++i)
@@ -320,10 +344,17 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
   auto bound_of = [&](std::size_t i) {
     return contacts.clearance[i] - (positions[i] - contacts.anchor[i]).norm() - (travel - contacts.travel_at_anchor[i]);
   };
-  // Every particle that may come out with contacts holds a pool entry before the parallel pass, which
-  // then writes only into its own; those left without are given back after it.
-  for (std::size_t i = 0; i < n; ++i)
-    if (contacts.slot[i] < 0 && !(only && !(*only)[i]) && !(bound_of(i) > re)) contacts.hold(i);
+  // Pool entries change hands after the parallel pass: a particle without one that found contacts
+  // leaves them in its thread's list of arrivals, one whose contacts are gone goes on the list of
+  // departures. Both are short after the first query (a pre-pass taking entries for every particle
+  // within reach cost two more parallel passes a call, 1 % of the 2D tank's step).
+  const std::size_t threads = static_cast<std::size_t>(std::max(1, thread_count()));
+  contacts.arrivals.resize(threads);
+  contacts.departures.resize(threads);
+  for (std::size_t t = 0; t < threads; ++t) contacts.arrivals[t].clear(), contacts.departures[t].clear();
+  auto depart = [&](std::size_t i) {
+    if (contacts.slot[i] >= 0) contacts.departures[static_cast<std::size_t>(thread_index())].push_back(static_cast<std::uint32_t>(i));
+  };
   using Counts = std::pair<std::size_t, std::size_t>;  // (queried, reused)
   const Counts done = parallel_reduce(n, Counts{0, 0}, [&](std::size_t i) -> Counts {
     if (only && !(*only)[i]) return {0, 0};
@@ -331,6 +362,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     const double bound = bound_of(i);
     if (bound > re) {
       contacts.count[i] = 0;
+      depart(i);
       return {0, 0};
     }
     if (reuse > 0.0 && contacts.count[i] > 0 && reuse_contacts(i, p)) return {0, 1};
@@ -367,15 +399,23 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     contacts.clearance[i] = total > 0 ? all[0].c.distance : query_radius;
     contacts.anchor[i] = p;
     contacts.travel_at_anchor[i] = travel;
-    auto& cs = contacts.pool[static_cast<std::size_t>(contacts.slot[i])];
+    typename WallContacts<D>::Arrival arrival;
+    const bool held = contacts.slot[i] >= 0;
+    auto& cs = held ? contacts.pool[static_cast<std::size_t>(contacts.slot[i])] : arrival.contacts;
     const int accepted = accept_contacts<D>(all, total, p, re, tol, cs, reach);
     contacts.count[i] = static_cast<std::uint8_t>(accepted);
     contacts.reach[i] = reach;
     if (accepted > 0)
       contacts.anchor_body[i] = from3<D>(walls.to_body(static_cast<std::size_t>(cs[0].wall), to3<D>(p)));
+    if (accepted > 0 && !held) {
+      arrival.particle = static_cast<std::uint32_t>(i);
+      contacts.arrivals[static_cast<std::size_t>(thread_index())].push_back(arrival);
+    } else if (accepted == 0) {
+      depart(i);
+    }
     return {1, 0};
   }, [](Counts a, Counts b) { return Counts{a.first + b.first, a.second + b.second}; });
-  contacts.release_unused();
+  contacts.settle();
   return WallQueryStats{done.first, n - done.first - done.second, done.second};
 }
 

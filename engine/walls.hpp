@@ -103,6 +103,14 @@ struct WallContacts {
   std::vector<Vec<D>> anchor_body;
   std::vector<double> reach;
   std::vector<std::uint8_t> stale;  // scratch: 1 where a particle was moved after its query
+  // Scratch of update_contacts, one list per thread: particles that found contacts without holding
+  // an entry (with what they found), and particles whose entry is free again.
+  struct Arrival {
+    std::uint32_t particle;
+    Slots contacts;
+  };
+  std::vector<std::vector<Arrival>> arrivals;
+  std::vector<std::vector<std::uint32_t>> departures;
   void resize(std::size_t n);
   void invalidate();  // forces a query for every particle
 
@@ -110,8 +118,10 @@ struct WallContacts {
   const Slots& of(std::size_t i) const { return slot[i] >= 0 ? pool[static_cast<std::size_t>(slot[i])] : none_; }
   // The pool entry of i, given one if it has none (serial code only: the pool may grow).
   Slots& hold(std::size_t i);
-  // Gives back the entries of particles left without contacts (serial).
-  void release_unused();
+  // Room in the pool for `entries` more held entries without a reallocation (serial).
+  void make_room(std::size_t entries);
+  // Hands the entries of update_contacts' departures and arrivals over (serial).
+  void settle();
   // After the particles were permuted (particle i is the old particle order[i]): entries follow their
   // particles and the pool is laid out anew in particle order, without free entries, so that a pass
   // over the particles reads it in order. done: one byte per entry of scratch.
@@ -122,6 +132,8 @@ struct WallContacts {
   void compact(std::vector<std::uint8_t>& done);
   static inline const Slots none_{};
   std::vector<int> order_;  // scratch of compact
+  std::vector<std::uint32_t> handover_;    // scratch of settle: departures, in particle order
+  std::vector<const Arrival*> arriving_;  // scratch of settle: arrivals, in particle order
 };
 
 template <int D>
