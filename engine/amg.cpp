@@ -208,8 +208,8 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
     P.rows = m;
     P.cols = static_cast<std::size_t>(count);
     P.start.resize(m + 1);
-    // Row i of P: the aggregates of i and of its strong neighbours, first-touch order (at most
-    // 1 + strong count entries, merged by a linear search: rows are short).
+    // Row i of P: the aggregates of i and of its strong neighbours, first-touch order (merged by a
+    // linear search: rows are short).
     auto prolongator_row = [&](std::size_t i, int* cols, double* vals) {
       int n = 0;
       auto add = [&](int c, double v) {
@@ -224,34 +224,30 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
         add(aggregate_[strong_col(k)], -omega * A.val[strong_[static_cast<std::size_t>(k)]] / filtered_diag_[i]);
       return n;
     };
-    // Pass 1 writes each row into room for its bound (1 + its strong count: the own aggregate and
-    // one per strong neighbour), pass 2 compacts. Room by the bound, not by A's row: in 3D about 7
-    // of A's 33 entries per row, which is most of this build's memory (docs/validation.md).
-    row_room_.resize(m + 1);
-    row_room_[0] = 0;
-    for (std::size_t i = 0; i < m; ++i) row_room_[i + 1] = row_room_[i] + 1 + (strong_start_[i + 1] - strong_start_[i]);
-    resize_for_overwrite(P.col, static_cast<std::size_t>(row_room_[m]));
-    resize_for_overwrite(P.val, static_cast<std::size_t>(row_room_[m]));
+    // Each row's length first (the distinct aggregates among i's own and its strong neighbours'),
+    // then the rows into storage of exactly that size. Writing into room for the bound (1 + the
+    // strong count) and compacting had left P's arrays at the bound's capacity: in 3D about 7
+    // entries a row held for 4 used (docs/validation.md, "Peak memory").
     for_rows(m, [&](std::size_t i) {
-      const std::size_t slot = static_cast<std::size_t>(row_room_[i]);
-      P.start[i + 1] = prolongator_row(i, P.col.data() + slot, P.val.data() + slot);
+      const int own = aggregate_[i];
+      int n = 1;
+      for (int k = strong_start_[i]; k < strong_start_[i + 1]; ++k) {
+        const int a = aggregate_[strong_col(k)];
+        bool seen = a == own;
+        for (int e = strong_start_[i]; e < k && !seen; ++e) seen = aggregate_[strong_col(e)] == a;
+        n += seen ? 0 : 1;
+      }
+      P.start[i + 1] = n;
     });
     P.start[0] = 0;
-    row_slot_.resize(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      row_slot_[i] = P.start[i + 1];
-      P.start[i + 1] = P.start[i] + row_slot_[i];
-    }
-    // Compaction moves entries only towards the front (P.start[i] <= row_room_[i]): serial.
-    for (std::size_t i = 0; i < m; ++i) {
-      const std::size_t from = static_cast<std::size_t>(row_room_[i]), to = static_cast<std::size_t>(P.start[i]);
-      for (int e = 0; e < row_slot_[i]; ++e) {
-        P.col[to + static_cast<std::size_t>(e)] = P.col[from + static_cast<std::size_t>(e)];
-        P.val[to + static_cast<std::size_t>(e)] = P.val[from + static_cast<std::size_t>(e)];
-      }
-    }
-    P.col.resize(static_cast<std::size_t>(P.start[m]));
-    P.val.resize(static_cast<std::size_t>(P.start[m]));
+    for (std::size_t i = 0; i < m; ++i) P.start[i + 1] += P.start[i];
+    resize_for_overwrite(P.col, static_cast<std::size_t>(P.start[m]));
+    resize_for_overwrite(P.val, static_cast<std::size_t>(P.start[m]));
+    for_rows(m, [&](std::size_t i) {
+      const std::size_t at = static_cast<std::size_t>(P.start[i]);
+      [[maybe_unused]] const int n = prolongator_row(i, P.col.data() + at, P.val.data() + at);
+      assert(n == P.start[i + 1] - P.start[i]);
+    });
     transpose(P, L.R);
     Level& C = next_level();
     galerkin_product(A, view_of(P), view_of(L.R), C.owned, threads, galerkin_);

@@ -135,7 +135,7 @@ class AmgPreconditioner {
   std::size_t used_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
-  std::vector<int> aggregate_, first_pass_, strong_start_, strong_, row_slot_, row_room_;
+  std::vector<int> aggregate_, first_pass_, strong_start_, strong_;
   std::vector<GalerkinScratch> galerkin_;  // one per block of coarse rows
   std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;
