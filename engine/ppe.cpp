@@ -175,7 +175,8 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     // AMG for both solvers (measured: docs/validation.md, "ERP's solve with AMG"); BiCGSTAB's
     // V-cycle is that of the matrix's symmetric part.
     if (pre == Preconditioner::automatic) pre = Preconditioner::amg;
-    const Eigen::VectorXd guess = x_;
+    guess_ = x_;
+    const Eigen::VectorXd& guess = guess_;
     // The hierarchy for this step's matrix S (A itself for CG): a full build for new unknowns or
     // after amg_reuse_steps, else the last build's with a new fine smoother. nullptr: S could not
     // be handled (the solve then runs unpreconditioned and is retried below if it fails).

@@ -52,7 +52,7 @@ class PressureSolver {
  private:
   Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
   Eigen::SparseMatrix<double, Eigen::RowMajor> symmetric_part_;  // (A + A^T) / 2, BiCGSTAB's AMG is built on it
-  Eigen::VectorXd b_, x_;
+  Eigen::VectorXd b_, x_, guess_;  // guess_: x_ at entry, kept for a retry (a member: no allocation a step)
   std::vector<int> row_of_;  // particle -> row, -1 on the free surface
   std::vector<int> particle_of_;
   std::vector<int> lengths_;  // row offsets of the compressed matrix, kept between steps
