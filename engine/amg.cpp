@@ -21,6 +21,10 @@ constexpr std::size_t kParallelRows = 4096;
 // Aggregates per row above which coarsening has stalled (few strong connections left): another
 // level would cost nearly as much as this one and reduce nothing.
 constexpr double kStallRatio = 0.9;
+// Blocks of the Galerkin product at most: each keeps a fine-column marker of 4 bytes a fine row,
+// 32 bytes a particle at 8 (the product is a small part of a build made every amg_reuse_steps
+// steps, so more threads would gain little there).
+constexpr std::size_t kMaxGalerkinBlocks = 8;
 
 template <class F>
 void for_rows(std::size_t n, F&& body) {
@@ -314,15 +318,18 @@ bool AmgPreconditioner::factor_coarsest() {
 // rows of A of aggregate I's fine rows (R's row I), and row I of C is that row times P. Why: A P
 // was the largest buffer of a build, about 20 entries a fine row in 3D (246 bytes per particle at
 // the peak, docs/validation.md), and forming it a row at a time instead meant forming each row
-// again for every coarse row that reaches it (the setup took 70 % longer). (R A)_I is formed once
-// and needs a buffer of one row. Two passes over the blocks: count each row's columns, then fill.
+// again for every coarse row that reaches it (the setup took 70 % longer). (R A)_I is formed once,
+// into a buffer of one row; each block keeps a marker of the fine columns (4 bytes a fine row),
+// which is why the blocks are capped (kMaxGalerkinBlocks). Two passes over the blocks: count each
+// row's columns, then fill.
 void galerkin_product(const CsrView& A, const CsrView& P, const CsrView& R, CsrMatrix& C, std::size_t blocks,
                       std::vector<GalerkinScratch>& scratch) {
+  assert(A.rows == A.cols && P.rows == A.cols && R.rows == P.cols && R.cols == P.rows);
   const std::size_t coarse = P.cols, fine = A.rows;
   C.rows = coarse;
   C.cols = coarse;
   C.start.resize(coarse + 1);
-  blocks = std::max<std::size_t>(blocks, 1);
+  blocks = std::clamp<std::size_t>(blocks, 1, kMaxGalerkinBlocks);
   scratch.resize(blocks);
   auto each_row = [&](std::size_t block, std::size_t begin, std::size_t end, bool fill) {
     GalerkinScratch& s = scratch[block];

@@ -230,6 +230,7 @@ void WallContacts<D>::settle() {
   constexpr std::size_t kKeptArrivals = 1024;  // room kept per thread: the arrivals of a busy step
   for (auto& list : arrivals)
     if (list.capacity() > kKeptArrivals) std::vector<Arrival>().swap(list);
+  arriving_.clear();  // its pointers led into the lists just cleared or freed
   if (arriving_.capacity() > kKeptArrivals) std::vector<const Arrival*>().swap(arriving_);
 }
 
@@ -399,7 +400,7 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
     contacts.clearance[i] = total > 0 ? all[0].c.distance : query_radius;
     contacts.anchor[i] = p;
     contacts.travel_at_anchor[i] = travel;
-    typename WallContacts<D>::Arrival arrival;
+    typename WallContacts<D>::Arrival arrival{};  // zeroed: the slots past the count are copied too
     const bool held = contacts.slot[i] >= 0;
     auto& cs = held ? contacts.pool[static_cast<std::size_t>(contacts.slot[i])] : arrival.contacts;
     const int accepted = accept_contacts<D>(all, total, p, re, tol, cs, reach);

@@ -347,12 +347,15 @@ TEST_CASE("The Galerkin product R A P is that of Eigen, whatever the block split
   SECTION("coarse rows enough for the parallel blocks (>= 4,096), 1 and 2 threads") {
     const SparseRows A = mps_laplacian(140), P = test_prolongator(140, 12);
     REQUIRE(P.cols() >= 4096);
-    const int before = omp_get_max_threads();
-    omp_set_num_threads(2);
+    struct Threads {  // the thread count restored however the section ends
+      int saved = omp_get_max_threads();
+      explicit Threads(int n) { omp_set_num_threads(n); }
+      ~Threads() { omp_set_num_threads(saved); }
+    } scope(2);
     CsrMatrix one, two;
     check_galerkin(A, P, 1, one);
     check_galerkin(A, P, 2, two);
-    omp_set_num_threads(before);
+    CHECK(one.start == two.start);
     CHECK(one.col == two.col);
     CHECK(one.val == two.val);
   }

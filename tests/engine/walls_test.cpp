@@ -600,10 +600,11 @@ void check_same_contacts(const WallContacts<3>& a, std::size_t i, const WallCont
 
 }  // namespace
 
-// Particles inside a thin shell, some within re of it and most farther in, drifting outwards: the
-// contacts kept in the pool equal fresh queries at every step, the pool holds entries for the
-// particles near the wall only, and a permutation of the particles carries their contacts along and
-// lays the pool out in particle order.
+// Particles inside a thin shell, some within re of it and most farther in, drifting in and out
+// and back: the contacts kept in the pool equal fresh queries at every step (after the guard's partial
+// update too), the pool holds entries for the particles near the wall only, entries freed as
+// particles leave are taken by others, and a permutation of the particles carries their contacts
+// along and lays the pool out in particle order.
 TEST_CASE("wall contacts live in a pool held only near walls, and follow a permutation of the particles", "[walls]") {
   ModelOptions o;
   o.l0 = 0.002;
@@ -617,6 +618,9 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
   std::uniform_real_distribution<double> radius(r - 8.0 * model.re, r - 0.2 * model.l0);
   std::vector<Vec<3>> pts;
   for (int k = 0; k < 500; ++k) pts.push_back(radius(rng) * Vec<3>(g(rng), g(rng), g(rng)).normalized());
+  std::vector<Vec<3>> previous = pts, velocities(pts.size(), Vec<3>::Zero());
+  std::vector<double> heading(pts.size());  // +1 outwards, -1 inwards: some arrive while others leave
+  for (double& h : heading) h = g(rng) > 0.0 ? 1.0 : -1.0;
   WallContacts<3> kept;
   kept.resize(pts.size());
   kept.invalidate();
@@ -627,10 +631,7 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
     update_contacts(walls, model, at, f);
     return f;
   };
-  std::vector<std::uint8_t> done;
-  for (int step = 0; step < 12; ++step) {
-    INFO("step " << step);
-    update_contacts(walls, model, pts, kept);
+  auto check_against_fresh = [&]() {
     check_pool(kept);
     const WallContacts<3> fresh = fresh_at(pts);
     std::size_t near = 0;
@@ -640,6 +641,22 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
     }
     REQUIRE(near > 0);
     REQUIRE(near < pts.size() / 2);  // the case has particles far from the wall, as a tank has
+    return near;
+  };
+  std::vector<std::uint8_t> done;
+  std::size_t pushed = 0, freed_and_taken = 0;
+  for (int step = 0; step < 24; ++step) {
+    INFO("step " << step);
+    const std::size_t free_before = kept.free_slots.size();
+    const std::vector<int> slots_before = kept.slot;
+    update_contacts(walls, model, pts, kept);
+    std::size_t near = check_against_fresh();
+    std::size_t arrivals = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) arrivals += slots_before[i] < 0 && kept.slot[i] >= 0;
+    if (free_before > 0 && arrivals > 0) ++freed_and_taken;  // arrivals take free entries first
+    // The guard pushes particles closer than its distance back and re-queries only them.
+    pushed += keep_clearance(walls, model, previous, pts, velocities, kept).pushed_out;
+    near = check_against_fresh();
     if (step % 4 == 3) {
       // A permutation, as the Morton sort makes: particle i becomes the old particle order[i].
       std::vector<std::uint32_t> order(pts.size());
@@ -651,6 +668,8 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
         for (std::size_t i = 0; i < order.size(); ++i) field[i] = copy[order[i]];
       };
       gather(pts);
+      gather(previous);
+      gather(heading);
       gather(kept.count);
       gather(kept.clearance);
       gather(kept.anchor);
@@ -669,7 +688,12 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
         last = kept.slot[i];
       }
     }
-    // Outwards by 0.3 l0 a step: particles come within re of the shell and take entries.
-    for (Vec<3>& p : pts) p += 0.3 * o.l0 * p.normalized();
+    // 0.3 l0 a step along each particle's heading, reversed halfway: particles come within re of
+    // the shell and take entries while others leave it and free theirs.
+    previous = pts;
+    const double move = (step < 12 ? 0.3 : -0.3) * o.l0;
+    for (std::size_t i = 0; i < pts.size(); ++i) pts[i] += heading[i] * move * pts[i].normalized();
   }
+  CHECK(pushed > 0);           // the guard's partial update was exercised
+  CHECK(freed_and_taken > 0);  // and entries given back were taken again
 }
