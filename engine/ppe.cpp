@@ -14,6 +14,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <cassert>
 
 namespace slosh::engine {
 namespace {
@@ -133,7 +134,18 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   b_.resize(static_cast<Eigen::Index>(m));
   std::vector<int>& lengths = lengths_;
   lengths.assign(m + 1, 0);
+  // A row holds its diagonal and one entry per neighbour within re that is an unknown, unless a
+  // virtual point sources its pressure from a fluid particle (ERP), whose entry may merge with a
+  // neighbour's: only then is the row built to be counted. Counting without the coefficients, the
+  // merge and the sort made the assembly about a third cheaper (docs/validation.md).
   parallel_for(m, [&](std::size_t row) {
+    if (!has_foreign_sources) {
+      int k = 1;
+      for_each_neighbour_squared(model, pos, list, static_cast<std::size_t>(particle_of_[row]),
+                                 [&](int j, const Vec<D>&, double) { k += row_of_[static_cast<std::size_t>(j)] >= 0 ? 1 : 0; });
+      lengths[row + 1] = k;
+      return;
+    }
     thread_local std::vector<Entry> entries;
     double rhs;
     build_row(static_cast<int>(row), entries, rhs);
@@ -154,6 +166,7 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     thread_local std::vector<Entry> entries;
     double rhs;
     build_row(static_cast<int>(row), entries, rhs);
+    assert(static_cast<int>(entries.size()) == lengths[row + 1] - lengths[row]);
     int at = lengths[row];
     for (const Entry& e : entries) {
       A_.innerIndexPtr()[at] = e.col;
