@@ -125,7 +125,13 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
       rhs += a * walls.pressure_offset[k];
       if (walls.source[k] >= 0) add(walls.source[k], a);
     }
-    entries.push_back({row, diag});
+    // The diagonal, merged with the entry that a virtual point sourced from i itself made (ERP's
+    // mirror of i), so that each column appears once in the row: Eigen's sparse algorithms and
+    // diagonal_of assume it (a debug build's assertion in IncompleteLUT found the duplicate).
+    bool merged = false;
+    for (Entry& e : entries)
+      if (e.col == row) { e.value += diag; merged = true; break; }
+    if (!merged) entries.push_back({row, diag});
     std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.col < b.col; });
   };
 

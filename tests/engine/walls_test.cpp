@@ -558,6 +558,11 @@ TEST_CASE("ERP's non-symmetric PPE solved by BiCGSTAB with the AMG cycle agrees 
     REQUIRE(r.converged);
     REQUIRE(!r.retried);
     if (k == 1) CHECK(r.amg_levels >= 2);
+    // Each column once per row, in order: the mirror of i itself sources i's own unknown, and that
+    // entry is merged with the diagonal (Eigen's incomplete LU asserts it in a debug build).
+    const auto& A = solver.matrix();
+    for (Eigen::Index row = 0; row < A.outerSize(); ++row)
+      for (int e = A.outerIndexPtr()[row] + 1; e < A.outerIndexPtr()[row + 1]; ++e) REQUIRE(A.innerIndexPtr()[e - 1] < A.innerIndexPtr()[e]);
   }
   double largest = 0.0, difference = 0.0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
