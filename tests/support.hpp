@@ -1,14 +1,26 @@
 #pragma once
 // Shared fixtures: lattices, perturbations, temporary files.
+#include "core/parallel.hpp"
 #include "engine/model.hpp"
 #include "engine/neighbours.hpp"
 #include "geometry/mesh.hpp"
+
+#include <omp.h>
 
 #include <random>
 #include <string>
 #include <vector>
 
 namespace slosh::test {
+
+// Sets the OpenMP thread count for one scope, restored however the scope ends (a failed REQUIRE too).
+struct Threads {
+  int saved = slosh::thread_count();
+  explicit Threads(int n) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(saved); }
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+};
 
 // A cells^D lattice of spacing l0 starting at the origin, each point moved by up to
 // jitter * l0 along every axis (fixed seed, so every run tests the same cloud).

@@ -1,5 +1,6 @@
 #include "core/parallel.hpp"
 #include "core/storage.hpp"
+#include "support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -10,16 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace {
-
-// Sets the OpenMP thread count for one scope.
-struct Threads {
-  int saved = slosh::thread_count();
-  explicit Threads(int n) { omp_set_num_threads(n); }
-  ~Threads() { omp_set_num_threads(saved); }
-};
-
-}  // namespace
+using slosh::test::Threads;
 
 TEST_CASE("parallel_for visits every index once, whatever the hand-out", "[parallel]") {
   for (int threads : {1, 2}) {

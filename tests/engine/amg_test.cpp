@@ -1,4 +1,5 @@
 #include "engine/amg.hpp"
+#include "support.hpp"
 
 #include <catch2/catch.hpp>
 #include <omp.h>
@@ -10,6 +11,7 @@
 #include <vector>
 
 using namespace slosh::engine;
+using slosh::test::Threads;
 
 namespace {
 
@@ -159,20 +161,21 @@ TEST_CASE("AMG iterations stay nearly flat as the grid is refined; Jacobi's grow
 
 TEST_CASE("AMG-CG is bit-for-bit repeatable with a fixed thread count and converges with any", "[amg]") {
   const SparseRows A = mps_laplacian(90);  // 8,100 rows: two smoother blocks with two threads
-  const int threads = omp_get_max_threads();
   // Two and three threads (three blocks over a team of three, or the machine's count): the solve is
   // one parallel region whose threads all branch on the same sums (core/parallel.hpp, Team).
-  for (int team : {threads, 3}) {
+  for (int team : {omp_get_max_threads(), 3}) {
     INFO("threads " << team);
-    omp_set_num_threads(team);
+    Threads scope(team);
     const Solve first = solve(A, true), second = solve(A, true);
     CHECK(first.summary.converged);
     CHECK(first.summary.iterations == second.summary.iterations);
     CHECK((first.x.array() == second.x.array()).all());
   }
-  omp_set_num_threads(1);
-  const Solve serial = solve(A, true);
-  omp_set_num_threads(threads);
+  Solve serial;
+  {
+    Threads scope(1);
+    serial = solve(A, true);
+  }
   CHECK(serial.summary.converged);
   CHECK(serial.true_residual <= 1.01e-8);
 }
@@ -183,20 +186,22 @@ TEST_CASE("One hierarchy gives the same V-cycle bits whatever team applies it", 
   // must return the same z and r.z applied by 3, 2 or 1 threads.
   const SparseRows A = mps_laplacian(90);  // 8,100 rows
   const Eigen::VectorXd r = random_vector(A.rows(), 11);
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(3);
   AmgPreconditioner M;
-  const bool built = M.build(A);
   Eigen::VectorXd z3;
-  const double rz3 = built ? M.apply(r, z3) : 0.0;
+  bool built = false;
+  double rz3 = 0.0;
+  {
+    Threads scope(3);
+    built = M.build(A);
+    if (built) rz3 = M.apply(r, z3);
+  }
+  REQUIRE(built);
   double rz_other[2] = {0.0, 0.0};
   Eigen::VectorXd z_other[2];
   for (int t : {2, 1}) {
-    omp_set_num_threads(t);
-    if (built) rz_other[t - 1] = M.apply(r, z_other[t - 1]);
+    Threads scope(t);
+    rz_other[t - 1] = M.apply(r, z_other[t - 1]);
   }
-  omp_set_num_threads(threads);
-  REQUIRE(built);
   for (int t : {2, 1}) {
     INFO("applied by " << t << " threads");
     CHECK(rz_other[t - 1] == rz3);
@@ -332,31 +337,26 @@ void check_galerkin(const SparseRows& A, const SparseRows& P, std::size_t blocks
   CHECK(static_cast<Eigen::Index>(C.start[C.rows]) == expected.nonZeros());
 }
 
+// C against Eigen with one block and with `blocks`, and the two the same to the bit.
+void check_galerkin_split(const SparseRows& A, const SparseRows& P, std::size_t blocks) {
+  CsrMatrix one, split;
+  check_galerkin(A, P, 1, one);
+  check_galerkin(A, P, blocks, split);
+  CHECK(one.start == split.start);
+  CHECK(one.col == split.col);
+  CHECK(one.val == split.val);
+}
+
 }  // namespace
 
 TEST_CASE("The Galerkin product R A P is that of Eigen, whatever the block split", "[amg]") {
   SECTION("a small grid, rows split in 1 and 3 blocks") {
-    const SparseRows A = mps_laplacian(24), P = test_prolongator(24, 11);
-    CsrMatrix one, three;
-    check_galerkin(A, P, 1, one);
-    check_galerkin(A, P, 3, three);
-    CHECK(one.start == three.start);
-    CHECK(one.col == three.col);
-    CHECK(one.val == three.val);
+    check_galerkin_split(mps_laplacian(24), test_prolongator(24, 11), 3);
   }
   SECTION("coarse rows enough for the parallel blocks (>= 4,096), 1 and 2 threads") {
     const SparseRows A = mps_laplacian(140), P = test_prolongator(140, 12);
     REQUIRE(P.cols() >= 4096);
-    struct Threads {  // the thread count restored however the section ends
-      int saved = omp_get_max_threads();
-      explicit Threads(int n) { omp_set_num_threads(n); }
-      ~Threads() { omp_set_num_threads(saved); }
-    } scope(2);
-    CsrMatrix one, two;
-    check_galerkin(A, P, 1, one);
-    check_galerkin(A, P, 2, two);
-    CHECK(one.start == two.start);
-    CHECK(one.col == two.col);
-    CHECK(one.val == two.val);
+    Threads scope(2);
+    check_galerkin_split(A, P, 2);
   }
 }

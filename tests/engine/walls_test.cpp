@@ -304,6 +304,22 @@ geo::TriangleMesh thin_shell(double r, double gap) {
   return m;
 }
 
+// The shell tests' model: l0 = 2 mm, so re = 4.2 mm is wider than the shell's 3 mm gap; reuse is
+// model.wall_reuse_distance (in l0).
+Model<3> shell_model(double reuse) {
+  ModelOptions o;
+  o.l0 = 0.002;
+  o.wall_reuse_distance = reuse;
+  return compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+}
+
+// The shell as the only wall.
+WallSet<3> shell_walls(double r, double gap) {
+  WallSet<3> walls;
+  walls.add("shell", geo::make_triangle_index(thin_shell(r, gap)), false);
+  return walls;
+}
+
 // The contact rule from every triangle within reach, by brute force: candidates nearest first, one
 // contact per distinct plane, a plane being distinct when its face normal is more than 25 degrees
 // from every accepted one's (walls.cpp, kSameWallCos) and its closest point lies in front of every
@@ -341,10 +357,7 @@ std::vector<WallContact<3>> contacts_by_brute_force(const geo::TriangleMesh& mes
 // points (geometry/wall_index.hpp, KnownWall); the contacts must be those the rule picks from
 // every triangle within reach.
 TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to every triangle", "[walls]") {
-  ModelOptions o;
-  o.l0 = 0.002;
-  o.wall_reuse_distance = 0.0;  // every particle queried
-  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const Model<3> model = shell_model(0.0);  // every particle queried
   const double r = 0.05, gap = 0.003;  // m: the gap is narrower than re = 4.2 mm
   const geo::TriangleMesh mesh = thin_shell(r, gap);
   WallSet<3> walls;
@@ -384,23 +397,16 @@ TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to eve
 // distance changes by at most the move). The test walks particles near the thin shell in small
 // steps and compares every step with exact queries.
 TEST_CASE("reused wall contacts stay within twice the distance moved of exact queries", "[walls]") {
-  ModelOptions o;
-  o.l0 = 0.002;
-  o.wall_reuse_distance = 0.1;
-  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
-  ModelOptions exact_options = o;
-  exact_options.wall_reuse_distance = 0.0;
-  const Model<3> exact_model = compile_model<3>(exact_options, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const Model<3> model = shell_model(0.1), exact_model = shell_model(0.0);
   const double r = 0.05, gap = 0.003;
-  WallSet<3> walls;
-  walls.add("shell", geo::make_triangle_index(thin_shell(r, gap)), false);
+  const WallSet<3> walls = shell_walls(r, gap);
   std::mt19937 rng(21);
   std::normal_distribution<double> g;
   std::uniform_real_distribution<double> radius(r - 1.2 * model.re, r - 0.2 * model.l0);
   std::vector<Vec<3>> pts, drift;
   for (int k = 0; k < 400; ++k) {
     pts.push_back(radius(rng) * Vec<3>(g(rng), g(rng), g(rng)).normalized());
-    drift.push_back(0.02 * o.l0 * Vec<3>(g(rng), g(rng), g(rng)).normalized());  // m per step, along the wall or across it
+    drift.push_back(0.02 * model.l0 * Vec<3>(g(rng), g(rng), g(rng)).normalized());  // m per step, along the wall or across it
   }
   WallContacts<3> reused, exact;
   for (auto* c : {&reused, &exact}) {
@@ -611,13 +617,9 @@ void check_same_contacts(const WallContacts<3>& a, std::size_t i, const WallCont
 // particles leave are taken by others, and a permutation of the particles carries their contacts
 // along and lays the pool out in particle order.
 TEST_CASE("wall contacts live in a pool held only near walls, and follow a permutation of the particles", "[walls]") {
-  ModelOptions o;
-  o.l0 = 0.002;
-  o.wall_reuse_distance = 0.0;  // every query exact, so kept contacts can be compared with fresh ones
-  const Model<3> model = compile_model<3>(o, FluidOptions{}, Vec<3>(0, 0, -9.81), 0.05);
+  const Model<3> model = shell_model(0.0);  // every query exact, so kept contacts can be compared with fresh ones
   const double r = 0.05, gap = 0.003;
-  WallSet<3> walls;
-  walls.add("shell", geo::make_triangle_index(thin_shell(r, gap)), false);
+  const WallSet<3> walls = shell_walls(r, gap);
   std::mt19937 rng(5);
   std::normal_distribution<double> g;
   std::uniform_real_distribution<double> radius(r - 8.0 * model.re, r - 0.2 * model.l0);
@@ -696,7 +698,7 @@ TEST_CASE("wall contacts live in a pool held only near walls, and follow a permu
     // 0.3 l0 a step along each particle's heading, reversed halfway: particles come within re of
     // the shell and take entries while others leave it and free theirs.
     previous = pts;
-    const double move = (step < 12 ? 0.3 : -0.3) * o.l0;
+    const double move = (step < 12 ? 0.3 : -0.3) * model.l0;
     for (std::size_t i = 0; i < pts.size(); ++i) pts[i] += heading[i] * move * pts[i].normalized();
   }
   CHECK(pushed > 0);           // the guard's partial update was exercised
