@@ -82,7 +82,7 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
   parallel_for(n, [&](std::size_t i) {
     bool has_neighbour = false;
     if (!is_surface[i])
-      for_each_neighbour(model, pos, list, i, [&](int, const Vec<D>&, double, double) { has_neighbour = true; });
+      for_each_neighbour_squared(model, pos, list, i, [&](int, const Vec<D>&, double) { has_neighbour = true; });
     row_of_[i] = has_neighbour ? 1 : -1;
   });
   particle_of_.clear();
