@@ -8,11 +8,16 @@
 #include "engine/types.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 namespace slosh::engine {
+
+// A cell is left out of a search only when it lies farther than radius (1 + this) from the point:
+// floor() of a rounded quotient can bin a particle a few ulps outside its cell's computed bounds.
+inline constexpr double kCellCullSlack = 1e-9;
 
 template <int D>
 struct CellGrid {
@@ -43,6 +48,49 @@ struct CellGrid {
           for (int s = cell_start[id]; s < cell_start[id + 1]; ++s) f(sorted[s]);
         }
   }
+
+  // The same candidates, in the same order, as ranges [begin, end) of `sorted`, leaving out the
+  // cells that lie farther than radius from p: f(begin, end), adjacent cells of a row merged into
+  // one range. With cells one list radius wide, a 3D stencil's 8 corner cells are out of reach of
+  // about half the points of the centre cell and its 12 edge cells of a fifth: about a quarter of
+  // the candidates, none of which can be a neighbour. A cell's distance from p is measured to the
+  // face it shares with p's own cell, so the grid's outer cells (which also hold the particles
+  // clamped into them) are judged correctly.
+  template <class F>
+  void for_each_near_range(const Vec<D>& p, double radius, F&& f) const {
+    Eigen::Matrix<int, D, 1> c;
+    // gap[a][o]: squared distance along axis a from p to the cells at offset o - 1.
+    std::array<std::array<double, 3>, D> gap;
+    for (int a = 0; a < D; ++a) {
+      c[a] = std::clamp(static_cast<int>(std::floor((p[a] - origin[a]) / cell)), 0, dims[a] - 1);
+      const double lo = origin[a] + c[a] * cell;
+      const double below = std::max(0.0, p[a] - lo), above = std::max(0.0, lo + cell - p[a]);
+      gap[a] = {below * below, 0.0, above * above};
+    }
+    const double reach = radius * (1.0 + kCellCullSlack);
+    const double reach2 = reach * reach;
+    const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
+    const int zhi = (D == 3) ? std::min(c[D - 1] + 1, dims[D - 1] - 1) : 0;
+    for (int z = zlo; z <= zhi; ++z) {
+      const double gz = (D == 3) ? gap[D - 1][z - c[D - 1] + 1] : 0.0;
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims[1] - 1); ++y) {
+        const double gyz = gz + gap[1][y - c[1] + 1];
+        if (gyz > reach2) continue;
+        int begin = -1, end = -1;
+        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, dims[0] - 1); ++x) {
+          if (gyz + gap[0][x - c[0] + 1] > reach2) {
+            if (begin < end) f(begin, end);
+            begin = end = -1;
+            continue;
+          }
+          const int id = (D == 3) ? x + dims[0] * (y + dims[1] * z) : x + dims[0] * y;
+          if (begin < 0) begin = cell_start[id];
+          end = cell_start[id + 1];
+        }
+        if (begin < end) f(begin, end);
+      }
+    }
+  }
 };
 
 struct NeighbourList {
@@ -64,11 +112,16 @@ void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
   const std::size_t n = positions.size();
   const double r2 = radius * radius;
   list.offsets.resize(n + 1);
-  // Every neighbour of i in a fixed order (CellGrid::for_each_near).
+  // Every neighbour of i in a fixed order (CellGrid::for_each_near_range, the order of for_each_near).
   auto visit = [&](std::size_t i, auto&& f) {
-    const Vec<D>& p = positions[i];
-    grid.for_each_near(p, [&](int j) {
-      if (static_cast<std::size_t>(j) != i && (positions[j] - p).squaredNorm() < r2 && keep(i, static_cast<std::size_t>(j))) f(j);
+    const Vec<D> p = positions[i];
+    const Vec<D>* const pos = positions.data();
+    const int* const sorted = grid.sorted.data();
+    grid.for_each_near_range(p, radius, [&](int begin, int end) {
+      for (int s = begin; s < end; ++s) {
+        const int j = sorted[s];
+        if ((pos[j] - p).squaredNorm() < r2 && static_cast<std::size_t>(j) != i && keep(i, static_cast<std::size_t>(j))) f(j);
+      }
     });
   };
   parallel_for(n, [&](std::size_t i) {

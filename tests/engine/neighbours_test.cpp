@@ -51,3 +51,44 @@ TEMPLATE_TEST_CASE_SIG("a pair filter leaves out exactly its pairs and keeps the
   }
   REQUIRE(dropped > 0);  // the predicate did take pairs out
 }
+
+TEMPLATE_TEST_CASE_SIG("culled cell ranges hold every candidate within reach, in the full stencil's order",
+                       "[neighbours]", ((int D), D), 2, 3) {
+  // build_neighbour_list scans CellGrid::for_each_near_range, which leaves out the cells farther
+  // than the radius from the point. Against the full 3^D stencil (for_each_near), filtered by
+  // distance: the same particles in the same order, for points anywhere (inside cells, on cell
+  // faces, outside the grid, where particles are clamped into the outer cells).
+  const double l0 = 0.01, radius = 2.6 * l0;
+  std::vector<Vec<D>> pts = slosh::test::lattice<D>(D == 2 ? 24 : 10, l0, 0.45, 11);
+  CellGrid<D> grid;
+  grid.setup(Vec<D>::Constant(0.0), Vec<D>::Constant((D == 2 ? 24 : 10) * l0), radius);
+  // Points on cell faces and beyond the grid's bounds on either side.
+  for (int k = 0; k < 6; ++k) {
+    Vec<D> face = Vec<D>::Constant(0.5 * l0);
+    face[k % D] = (k % 3) * grid.cell;
+    pts.push_back(face);
+    Vec<D> out = Vec<D>::Constant(2.0 * l0);
+    out[k % D] = k < 3 ? -0.4 * radius : (D == 2 ? 24 : 10) * l0 + 0.4 * radius;
+    pts.push_back(out);
+  }
+  grid.build(pts);
+  std::size_t full_candidates = 0, kept_candidates = 0;
+  for (const Vec<D>& q : pts) {
+    std::vector<int> expected, got;
+    grid.for_each_near(q, [&](int j) {
+      ++full_candidates;
+      if ((pts[j] - q).squaredNorm() < radius * radius) expected.push_back(j);
+    });
+    grid.for_each_near_range(q, radius, [&](int begin, int end) {
+      for (int s = begin; s < end; ++s) {
+        ++kept_candidates;
+        const int j = grid.sorted[s];
+        if ((pts[j] - q).squaredNorm() < radius * radius) got.push_back(j);
+      }
+    });
+    REQUIRE(got == expected);
+  }
+  // And cells are left out: about a quarter of the candidates in 3D, a ninth in 2D (corner cells
+  // beyond reach of part of the centre cell); the bound is well inside both.
+  REQUIRE(static_cast<double>(kept_candidates) < (D == 2 ? 0.95 : 0.85) * static_cast<double>(full_candidates));
+}
