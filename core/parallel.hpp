@@ -77,6 +77,19 @@ void parallel_blocks(std::size_t n, std::size_t blocks, F&& body) {
   }
 }
 
+// body(b, begin, end) for b in [0, blocks), the blocks of block_range dealt out one at a time as
+// threads become free (for work whose cost varies from block to block and whose result does not
+// depend on which thread ran a block).
+template <class F>
+void parallel_dealt_blocks(std::size_t n, std::size_t blocks, F&& body) {
+  const long long count = static_cast<long long>(blocks);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long long b = 0; b < count; ++b) {
+    const BlockRange r = block_range(n, blocks, static_cast<std::size_t>(b));
+    body(static_cast<std::size_t>(b), r.begin, r.end);
+  }
+}
+
 // A team: the threads of one parallel region that stays open across many loops (the PPE's
 // conjugate gradient and its V-cycles). Each loop of an iterative solve is short (a sweep over 40k
 // rows takes about 0.5 ms on one core), and opening and closing a region for each one costs about

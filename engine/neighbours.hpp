@@ -98,20 +98,59 @@ struct NeighbourList {
   std::vector<int> index;    // neighbours of i are index[offsets[i] .. offsets[i+1])
   int begin(std::size_t i) const { return offsets[i]; }
   int end(std::size_t i) const { return offsets[i + 1]; }
+
+  // Scratch of build_neighbour_list, kept between builds: the pairs each block of particles had
+  // at the last build (for `built_particles` particles), which size the blocks' room in the next.
+  std::vector<std::size_t> block_pairs;
+  std::size_t built_particles = 0;
+
+  // The particles were renumbered (new i is old order[i]; the Morton sort): the next build's
+  // blocks hold other particles, so their room is taken from these particles' pairs in this list.
+  // Without it, a flowing tank's first build after each sort overflowed (the wine glass: 49
+  // second scans in 1,057 steps, a sort every 20).
+  template <class Index>
+  void renumbered(const std::vector<Index>& order) {
+    const std::size_t n = order.size();
+    if (built_particles != n || offsets.size() != n + 1) return;
+    for (std::size_t b = 0; b < block_pairs.size(); ++b) {
+      const BlockRange r = block_range(n, block_pairs.size(), b);
+      std::size_t pairs = 0;
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        const std::size_t old = static_cast<std::size_t>(order[i]);
+        pairs += static_cast<std::size_t>(offsets[old + 1] - offsets[old]);
+      }
+      block_pairs[b] = pairs;
+    }
+  }
 };
+
+// Room a block of particles gets beyond its pairs of the last build, as a fraction and in entries:
+// between two builds a step apart a block's pair count moves by well under a percent in the tanks
+// measured, so overflowing is rare; a block that does overflow costs the build a second scan
+// (below), never a wrong list. (The list's storage keeps with_headroom's 5 % on top of the room
+// when it grows, so that a slow drift of the room does not reallocate every step.)
+inline constexpr double kBlockSpareFraction = 0.01;
+inline constexpr std::size_t kBlockSpareEntries = 256;
 
 // Builds the list of all j != i with |r_j - r_i| < radius and keep(i, j), in a fixed order (by
 // cell, then by index), so that sums over neighbours are repeatable. keep filters pairs while the
-// list is built (a count pass, then a fill pass), so that no second copy of the list is needed:
-// the simulation drops the pairs a wall separates this way (walls.hpp, separated_by_wall). keep
-// must be symmetric for the list to stay so, and pure: it is asked twice per pair, and the fill
-// pass writes exactly as many entries as the count pass found.
+// list is built, so that no second copy of the list is needed: the simulation drops the pairs a
+// wall separates this way (walls.hpp, separated_by_wall). keep must be symmetric for the list to
+// stay so, and pure (it may be asked twice per pair).
+//
+// One scan, in fixed blocks of particles: each block writes its pairs into room of the list's own
+// storage sized from its pairs at the last build, and the blocks' runs are then moved together (in
+// block order, each to an earlier or the same place, so nothing unread is overwritten). A first
+// build, a change of particle or block count, or a block that outgrew its room falls back to a
+// count pass and a fill pass with exact offsets (the overflowing scan already counted, so only the
+// fill pass is repeated). Either way the list is the same. Returns true when the one scan sufficed.
 template <int D, class Keep>
-void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
+bool build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
                           NeighbourList& list, Keep&& keep) {
   const std::size_t n = positions.size();
   const double r2 = radius * radius;
   list.offsets.resize(n + 1);
+  list.offsets[0] = 0;
   // Every neighbour of i in a fixed order (CellGrid::for_each_near_range, the order of for_each_near).
   auto visit = [&](std::size_t i, auto&& f) {
     const Vec<D> p = positions[i];
@@ -124,25 +163,75 @@ void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
       }
     });
   };
-  parallel_for(n, [&](std::size_t i) {
-    int k = 0;
-    visit(i, [&](int) { ++k; });
-    list.offsets[i + 1] = k;
-  });
-  list.offsets[0] = 0;
+  const std::size_t blocks = balanced_blocks(n);
+  bool counted = false;  // offsets[i + 1] holds i's pair count (not yet summed)
+  if (list.built_particles == n && list.block_pairs.size() == blocks && n > 0) {
+    std::array<std::size_t, kMaxBlocks + 1> room_start;
+    std::array<std::size_t, kMaxBlocks> used;
+    std::size_t room = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      room_start[b] = room;
+      room += list.block_pairs[b] + static_cast<std::size_t>(kBlockSpareFraction * static_cast<double>(list.block_pairs[b])) +
+              kBlockSpareEntries;
+    }
+    room_start[blocks] = room;
+    resize_for_overwrite(list.index, room);
+    int* const out = list.index.data();
+    parallel_dealt_blocks(n, blocks, [&](std::size_t b, std::size_t first, std::size_t last) {
+      std::size_t at = room_start[b];
+      const std::size_t stop = room_start[b + 1];
+      for (std::size_t i = first; i < last; ++i) {
+        int k = 0;
+        visit(i, [&](int j) {
+          if (at < stop) out[at] = j;
+          ++at;
+          ++k;
+        });
+        list.offsets[i + 1] = k;
+      }
+      used[b] = at - room_start[b];
+    });
+    bool fits = true;
+    for (std::size_t b = 0; b < blocks; ++b) fits = fits && room_start[b] + used[b] <= room_start[b + 1];
+    if (fits) {
+      std::size_t to = 0;
+      for (std::size_t b = 0; b < blocks; ++b) {
+        std::copy(out + room_start[b], out + room_start[b] + used[b], out + to);  // to <= room_start[b]
+        to += used[b];
+        list.block_pairs[b] = used[b];
+      }
+      for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] += list.offsets[i];
+      list.index.resize(to);
+      return true;
+    }
+    counted = true;
+  }
+  if (!counted)
+    parallel_for(n, [&](std::size_t i) {
+      int k = 0;
+      visit(i, [&](int) { ++k; });
+      list.offsets[i + 1] = k;
+    });
   for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] += list.offsets[i];
   resize_for_overwrite(list.index, static_cast<std::size_t>(list.offsets[n]));
   parallel_for(n, [&](std::size_t i) {
     int k = list.offsets[i];
     visit(i, [&](int j) { list.index[static_cast<std::size_t>(k++)] = j; });
   });
+  list.block_pairs.resize(blocks);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const BlockRange r = block_range(n, blocks, b);
+    list.block_pairs[b] = static_cast<std::size_t>(list.offsets[r.end] - list.offsets[r.begin]);
+  }
+  list.built_particles = n;
+  return false;
 }
 
 // Every pair within radius.
 template <int D>
-void build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
+bool build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& positions, double radius,
                           NeighbourList& list) {
-  build_neighbour_list(grid, positions, radius, list, [](std::size_t, std::size_t) { return true; });
+  return build_neighbour_list(grid, positions, radius, list, [](std::size_t, std::size_t) { return true; });
 }
 
 }  // namespace slosh::engine

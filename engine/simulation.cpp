@@ -110,6 +110,7 @@ void Simulation<D>::reorder() {
   // hold nothing (a per-particle copy of positions and of pressures less, 32 bytes a particle in 3D).
   std::vector<Vec<D>>& scratch_vec = vec_a_;
   std::vector<double>& scratch_double = divergence_;
+  list_.renumbered(order_);  // the next build sizes its blocks for the new numbering
   permute(p.position, order_, scratch_vec);
   permute(p.velocity, order_, scratch_vec);
   permute(p.pressure, order_, scratch_double);

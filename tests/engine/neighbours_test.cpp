@@ -4,7 +4,11 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <random>
 #include <set>
+#include <tuple>
 
 using namespace slosh::engine;
 
@@ -91,4 +95,68 @@ TEMPLATE_TEST_CASE_SIG("culled cell ranges hold every candidate within reach, in
   // And cells are left out: about a quarter of the candidates in 3D, a ninth in 2D (corner cells
   // beyond reach of part of the centre cell); the bound is well inside both.
   REQUIRE(static_cast<double>(kept_candidates) < (D == 2 ? 0.95 : 0.85) * static_cast<double>(full_candidates));
+}
+
+TEMPLATE_TEST_CASE_SIG("a rebuild in one scan gives the list a fresh build gives", "[neighbours]", ((int D), D), 2, 3) {
+  // A list rebuilt into the same NeighbourList writes each block's pairs into room sized from the
+  // last build and moves the blocks together; a block that outgrows its room falls back to a fill
+  // pass. Each rebuild must equal a fresh two-pass build: offsets and order, with a pair filter, at
+  // 1, 2 and 3 threads (3: blocks that do not divide the particles evenly).
+  const double l0 = 0.01, radius = 2.6 * l0;
+  const int cells = D == 2 ? 40 : 12;
+  const auto start = slosh::test::lattice<D>(cells, l0, 0.3, 5);
+  auto keep = [](std::size_t i, std::size_t j) { return (i + j) % 5 != 0; };
+  auto fresh = [&](const std::vector<Vec<D>>& pts, const CellGrid<D>& grid) {
+    NeighbourList list;
+    REQUIRE_FALSE(build_neighbour_list(grid, pts, radius, list, keep));  // a first build counts first
+    return list;
+  };
+  for (int threads : {1, 2, 3}) {
+    slosh::test::Threads guard(threads);
+    CellGrid<D> grid;
+    grid.setup(Vec<D>::Constant(-0.2 * cells * l0), Vec<D>::Constant(1.2 * cells * l0), radius);
+    NeighbourList list;
+    std::vector<Vec<D>> pts = start;
+    grid.build(pts);
+    build_neighbour_list(grid, pts, radius, list, keep);
+    // (shift, scale about the centre, one scan expected): a drift within the room, a compression
+    // that adds pairs beyond it (about 1.2^D as many), an expansion that takes them away.
+    const std::array<std::tuple<double, double, bool>, 3> moves{{{0.05, 1.0, true}, {0.0, 1.0 / 1.2, false}, {0.0, 1.2, true}}};
+    for (const auto& [shift, scale, one_scan] : moves) {
+      const Vec<D> centre = Vec<D>::Constant(0.5 * cells * l0);
+      std::mt19937 rng(static_cast<unsigned>(threads * 17 + static_cast<int>(scale * 100)));
+      std::uniform_real_distribution<double> jitter(-shift * l0, shift * l0);
+      for (auto& p : pts) {
+        p = centre + scale * (p - centre);
+        for (int a = 0; a < D; ++a) p[a] += jitter(rng);
+      }
+      grid.build(pts);
+      const bool scanned_once = build_neighbour_list(grid, pts, radius, list, keep);
+      CHECK(scanned_once == one_scan);
+      const NeighbourList expected = fresh(pts, grid);
+      REQUIRE(list.offsets == expected.offsets);
+      REQUIRE(list.index == expected.index);
+    }
+    // A renumbering (the Morton sort's; here: particles nearest the centre first, so the first
+    // blocks hold only interior particles, with more pairs than any block had): told of it, the
+    // list sizes its blocks for the new numbering and still builds in one scan; not told, the
+    // blocks outgrow their room (with one block, at one thread, the numbering cannot matter).
+    const Vec<D> centre = Vec<D>::Constant(0.5 * cells * l0);
+    std::vector<std::uint32_t> order(pts.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return (pts[a] - centre).squaredNorm() < (pts[b] - centre).squaredNorm();
+    });
+    std::vector<Vec<D>> renumbered(pts.size());
+    for (std::size_t i = 0; i < order.size(); ++i) renumbered[i] = pts[order[i]];
+    grid.build(renumbered);
+    NeighbourList untold = list;
+    list.renumbered(order);
+    CHECK(build_neighbour_list(grid, renumbered, radius, list, keep));
+    const NeighbourList expected = fresh(renumbered, grid);
+    REQUIRE(list.offsets == expected.offsets);
+    REQUIRE(list.index == expected.index);
+    CHECK(build_neighbour_list(grid, renumbered, radius, untold, keep) == (threads == 1));
+    REQUIRE(untold.index == expected.index);
+  }
 }
