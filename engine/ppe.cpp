@@ -112,8 +112,12 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
       diag += a;
       const int col = row_of_[particle];
       if (col < 0) return;  // P = 0 on the surface
-      for (Entry& e : entries)
-        if (e.col == col) { e.value -= a; return; }
+      // A column can repeat only when a virtual point sources a fluid particle's pressure (ERP's
+      // mirrors): the neighbour list holds each particle once. The search is 8-9 % of a 3D row's
+      // assembly (32 entries), so it runs only then.
+      if (has_foreign_sources)
+        for (Entry& e : entries)
+          if (e.col == col) { e.value -= a; return; }
       entries.push_back({col, -a});
     };
     for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double, double w) {
