@@ -583,6 +583,7 @@ class GStoP final : public WallModel<D> {
     // Slots per particle: the stamp points within re of it (the only ones that can be kept). In 3D
     // the layered stamp has 50 points per contact and at most 22 lie within re, so reserving the
     // full stamp held most of a near-wall particle's memory in empty slots.
+    const double slot_reach2 = re2 * (1.0 + kSlotSlack) * (1.0 + kSlotSlack);
     out.layout(n, [&](std::size_t i) {
       int slots = 0;
       const int bmax = (D == 3) ? half : 0;
@@ -592,7 +593,7 @@ class GStoP final : public WallModel<D> {
           const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
           for (int a = -half; a <= half; ++a)
             for (int b = -bmax; b <= bmax; ++b)
-              if (std::sqrt(depth * depth + (a * a + b * b) * l0 * l0) < re * (1.0 + kSlotSlack)) ++slots;
+              if (depth * depth + (a * a + b * b) * l0 * l0 < slot_reach2) ++slots;
         }
       }
       return slots;
@@ -625,9 +626,13 @@ class GStoP final : public WallModel<D> {
         for (int m = 0; m < layers; ++m)
           for (int a = -half; a <= half; ++a)
             for (int b = -bmax; b <= bmax; ++b) {
+              const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
+              // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): the
+              // point's distance, known from its lattice indices, skips those before the point is
+              // formed; the slot count's margin keeps every point the kernel test would keep.
+              if (depth * depth + (a * a + b * b) * l0 * l0 >= slot_reach2) continue;
               Vec<D> lateral = a * l0 * frame.col(1);
               if constexpr (D == 3) lateral += b * l0 * frame.col(2);
-              const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
               const Vec<D> off = depth * nh + lateral;
               const double w = kernel_weight(off.norm(), re);
               if (w <= 0.0) continue;
