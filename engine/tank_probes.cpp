@@ -92,6 +92,9 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
   WallLoad load;
   if (particles.size() == 0 || quad.point.empty()) return load;
   const double re = model.re, rho = model.fluid.density;
+  // Squared distances above this are beyond re whatever the root's rounding: skipped unweighted.
+  constexpr double kRootMargin = 1e-9;
+  const double surely_beyond2 = re * re * (1.0 + kRootMargin);
   Vec<D> lo = particles.position[0], hi = lo;
   for (const Vec<D>& p : particles.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
   grid.setup(lo, hi + Vec<D>::Constant(re), re);
@@ -111,13 +114,19 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
       const int raw = static_cast<int>(std::floor((q[ax] - grid.origin[ax]) / grid.cell));
       if (raw < -1 || raw > grid.dims[ax]) return a;  // no particle within re
     }
-    grid.for_each_near(q, [&](int j) {
-      const Vec<D> d = particles.position[j] - q;
-      const double w = kernel_weight(d.norm(), re);
-      if (w <= 0.0) return;
-      const int side = d.dot(nq) >= 0.0 ? 0 : 1;
-      wsum[side] += w;
-      psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
+    // The cells within re of q, and a squared-distance test before the root: the particles with
+    // a weight, in the same order as the full stencil's.
+    grid.for_each_near_range(q, re, [&](int begin, int end) {
+      for (int s = begin; s < end; ++s) {
+        const int j = grid.sorted[static_cast<std::size_t>(s)];
+        const Vec<D> d = particles.position[j] - q;
+        if (d.squaredNorm() > surely_beyond2) continue;
+        const double w = kernel_weight(d.norm(), re);
+        if (w <= 0.0) continue;
+        const int side = d.dot(nq) >= 0.0 ? 0 : 1;
+        wsum[side] += w;
+        psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
+      }
     });
     const double p_plus = wsum[0] > 0.0 ? psum[0] / wsum[0] : 0.0;
     const double p_minus = wsum[1] > 0.0 ? psum[1] / wsum[1] : 0.0;
