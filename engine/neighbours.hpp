@@ -15,8 +15,9 @@
 
 namespace slosh::engine {
 
-// A cell is left out of a search only when it lies farther than radius (1 + this) from the point:
-// floor() of a rounded quotient can bin a particle a few ulps outside its cell's computed bounds.
+// A cell is left out of a search only when it lies farther than radius + this * (radius + the
+// coordinates' magnitude) from the point: floor() of a rounded quotient can bin a particle a few
+// ulps (of its coordinates, not of the radius) outside its cell's computed bounds.
 inline constexpr double kCellCullSlack = 1e-9;
 
 template <int D>
@@ -50,7 +51,7 @@ struct CellGrid {
   }
 
   // The same candidates, in the same order, as ranges [begin, end) of `sorted`, leaving out the
-  // cells that lie farther than radius from p: f(begin, end), adjacent cells of a row merged into
+  // cells that lie farther than radius from p (to kCellCullSlack): f(begin, end), adjacent cells of a row merged into
   // one range. With cells one list radius wide, a 3D stencil's 8 corner cells are out of reach of
   // about half the points of the centre cell and its 12 edge cells of a fifth: about a quarter of
   // the candidates, none of which can be a neighbour. A cell's distance from p is measured to the
@@ -67,7 +68,7 @@ struct CellGrid {
       const double below = std::max(0.0, p[a] - lo), above = std::max(0.0, lo + cell - p[a]);
       gap[a] = {below * below, 0.0, above * above};
     }
-    const double reach = radius * (1.0 + kCellCullSlack);
+    const double reach = radius + kCellCullSlack * (radius + p.cwiseAbs().maxCoeff() + origin.cwiseAbs().maxCoeff());
     const double reach2 = reach * reach;
     const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
     const int zhi = (D == 3) ? std::min(c[D - 1] + 1, dims[D - 1] - 1) : 0;
@@ -196,7 +197,8 @@ bool build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
     if (fits) {
       std::size_t to = 0;
       for (std::size_t b = 0; b < blocks; ++b) {
-        std::copy(out + room_start[b], out + room_start[b] + used[b], out + to);  // to <= room_start[b]
+        // to <= room_start[b]: std::copy may move a run to an earlier place, not onto itself.
+        if (to != room_start[b]) std::copy(out + room_start[b], out + room_start[b] + used[b], out + to);
         to += used[b];
         list.block_pairs[b] = used[b];
       }

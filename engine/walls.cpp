@@ -629,7 +629,8 @@ class GStoP final : public WallModel<D> {
               const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
               // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): the
               // point's distance, known from its lattice indices, skips those before the point is
-              // formed; the slot count's margin keeps every point the kernel test would keep.
+              // formed. The kernel test below keeps only |off| < re; the 1e-9 margin only has to
+              // cover the rounding of off, and the slot count uses the same test.
               if (depth * depth + (a * a + b * b) * l0 * l0 >= slot_reach2) continue;
               Vec<D> lateral = a * l0 * frame.col(1);
               if constexpr (D == 3) lateral += b * l0 * frame.col(2);

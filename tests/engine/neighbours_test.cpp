@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 #include <tuple>
+#include <utility>
 
 using namespace slosh::engine;
 
@@ -63,38 +64,69 @@ TEMPLATE_TEST_CASE_SIG("culled cell ranges hold every candidate within reach, in
   // distance: the same particles in the same order, for points anywhere (inside cells, on cell
   // faces, outside the grid, where particles are clamped into the outer cells).
   const double l0 = 0.01, radius = 2.6 * l0;
-  std::vector<Vec<D>> pts = slosh::test::lattice<D>(D == 2 ? 24 : 10, l0, 0.45, 11);
-  CellGrid<D> grid;
-  grid.setup(Vec<D>::Constant(0.0), Vec<D>::Constant((D == 2 ? 24 : 10) * l0), radius);
-  // Points on cell faces and beyond the grid's bounds on either side.
-  for (int k = 0; k < 6; ++k) {
-    Vec<D> face = Vec<D>::Constant(0.5 * l0);
-    face[k % D] = (k % 3) * grid.cell;
-    pts.push_back(face);
-    Vec<D> out = Vec<D>::Constant(2.0 * l0);
-    out[k % D] = k < 3 ? -0.4 * radius : (D == 2 ? 24 : 10) * l0 + 0.4 * radius;
-    pts.push_back(out);
+  const int side = D == 2 ? 24 : 10;
+  // Returns (candidates of the full stencil, candidates in the culled ranges).
+  auto compare = [&](const std::vector<Vec<D>>& pts, const CellGrid<D>& grid) {
+    std::size_t full_candidates = 0, kept_candidates = 0;
+    for (const Vec<D>& q : pts) {
+      std::vector<int> expected, got;
+      grid.for_each_near(q, [&](int j) {
+        ++full_candidates;
+        if ((pts[j] - q).squaredNorm() < radius * radius) expected.push_back(j);
+      });
+      grid.for_each_near_range(q, radius, [&](int begin, int end) {
+        for (int s = begin; s < end; ++s) {
+          ++kept_candidates;
+          const int j = grid.sorted[s];
+          if ((pts[j] - q).squaredNorm() < radius * radius) got.push_back(j);
+        }
+      });
+      REQUIRE(got == expected);
+    }
+    return std::pair{full_candidates, kept_candidates};
+  };
+  SECTION("cells one radius wide, points on faces and just outside") {
+    std::vector<Vec<D>> pts = slosh::test::lattice<D>(side, l0, 0.45, 11);
+    CellGrid<D> grid;
+    grid.setup(Vec<D>::Constant(0.0), Vec<D>::Constant(side * l0), radius);
+    for (int k = 0; k < 6; ++k) {
+      Vec<D> face = Vec<D>::Constant(0.5 * l0);
+      face[k % D] = (k % 3) * grid.cell;
+      pts.push_back(face);
+      Vec<D> out = Vec<D>::Constant(2.0 * l0);
+      out[k % D] = k < 3 ? -0.4 * radius : side * l0 + 0.4 * radius;
+      pts.push_back(out);
+    }
+    grid.build(pts);
+    const auto [full, kept] = compare(pts, grid);
+    // And cells are left out: about a quarter of the candidates in 3D, a ninth in 2D (corner cells
+    // beyond reach of part of the centre cell); the bound is well inside both.
+    REQUIRE(static_cast<double>(kept) < (D == 2 ? 0.95 : 0.85) * static_cast<double>(full));
   }
-  grid.build(pts);
-  std::size_t full_candidates = 0, kept_candidates = 0;
-  for (const Vec<D>& q : pts) {
-    std::vector<int> expected, got;
-    grid.for_each_near(q, [&](int j) {
-      ++full_candidates;
-      if ((pts[j] - q).squaredNorm() < radius * radius) expected.push_back(j);
-    });
-    grid.for_each_near_range(q, radius, [&](int begin, int end) {
-      for (int s = begin; s < end; ++s) {
-        ++kept_candidates;
-        const int j = grid.sorted[s];
-        if ((pts[j] - q).squaredNorm() < radius * radius) got.push_back(j);
-      }
-    });
-    REQUIRE(got == expected);
+  SECTION("cells wider than the radius") {
+    std::vector<Vec<D>> pts = slosh::test::lattice<D>(side, l0, 0.45, 12);
+    CellGrid<D> grid;
+    grid.setup(Vec<D>::Constant(0.0), Vec<D>::Constant(side * l0), 1.7 * radius);
+    grid.build(pts);
+    compare(pts, grid);
   }
-  // And cells are left out: about a quarter of the candidates in 3D, a ninth in 2D (corner cells
-  // beyond reach of part of the centre cell); the bound is well inside both.
-  REQUIRE(static_cast<double>(kept_candidates) < (D == 2 ? 0.95 : 0.85) * static_cast<double>(full_candidates));
+  SECTION("a grid of one or two cells per axis, most points clamped, some several cells out") {
+    // The grid covers only the corner of the lattice: 2 cells along x, 1 along the others.
+    std::vector<Vec<D>> pts = slosh::test::lattice<D>(D == 2 ? 16 : 8, l0, 0.45, 13);
+    for (auto& p : pts) p -= Vec<D>::Constant(3.0 * l0);
+    CellGrid<D> grid;
+    Vec<D> hi = Vec<D>::Constant(0.9 * radius);
+    hi[0] = 1.9 * radius;
+    grid.setup(Vec<D>::Constant(0.0), hi, radius);
+    REQUIRE(grid.dims[0] == 2);
+    for (int a = 1; a < D; ++a) REQUIRE(grid.dims[a] == 1);
+    Vec<D> far = Vec<D>::Constant(-3.0 * radius);
+    pts.push_back(far);
+    far[0] = 5.0 * radius;
+    pts.push_back(far);
+    grid.build(pts);
+    compare(pts, grid);
+  }
 }
 
 TEMPLATE_TEST_CASE_SIG("a rebuild in one scan gives the list a fresh build gives", "[neighbours]", ((int D), D), 2, 3) {
@@ -158,5 +190,32 @@ TEMPLATE_TEST_CASE_SIG("a rebuild in one scan gives the list a fresh build gives
     REQUIRE(list.index == expected.index);
     CHECK(build_neighbour_list(grid, renumbered, radius, untold, keep) == (threads == 1));
     REQUIRE(untold.index == expected.index);
+  }
+  // The same list kept across a change of thread count (other blocks) and of particle count: each
+  // falls back to a counted build, and equals a fresh one.
+  CellGrid<D> grid;
+  grid.setup(Vec<D>::Constant(-0.2 * cells * l0), Vec<D>::Constant(1.2 * cells * l0), radius);
+  std::vector<Vec<D>> pts = start;
+  grid.build(pts);
+  NeighbourList list;
+  {
+    slosh::test::Threads guard(2);
+    build_neighbour_list(grid, pts, radius, list, keep);
+  }
+  {
+    slosh::test::Threads guard(3);
+    CHECK_FALSE(build_neighbour_list(grid, pts, radius, list, keep));
+    REQUIRE(list.index == fresh(pts, grid).index);
+    pts.resize(pts.size() - 7);
+    grid.build(pts);
+    CHECK_FALSE(build_neighbour_list(grid, pts, radius, list, keep));
+    const NeighbourList expected = fresh(pts, grid);
+    REQUIRE(list.offsets == expected.offsets);
+    REQUIRE(list.index == expected.index);
+    pts.clear();
+    grid.build(pts);
+    build_neighbour_list(grid, pts, radius, list, keep);
+    REQUIRE(list.offsets.size() == 1);
+    REQUIRE(list.index.empty());
   }
 }
