@@ -191,14 +191,11 @@ T parallel_reduce(std::size_t n, T identity, Map&& map, Combine&& combine) {
   const std::size_t blocks = balanced_blocks(n);
   std::array<T, kMaxBlocks> partial;
   partial.fill(identity);
-  const long long count = static_cast<long long>(blocks);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (long long b = 0; b < count; ++b) {
-    const BlockRange r = block_range(n, blocks, static_cast<std::size_t>(b));
+  parallel_dealt_blocks(n, blocks, [&](std::size_t b, std::size_t begin, std::size_t end) {
     T local = identity;
-    for (std::size_t i = r.begin; i < r.end; ++i) local = combine(local, map(i));
-    partial[static_cast<std::size_t>(b)] = local;
-  }
+    for (std::size_t i = begin; i < end; ++i) local = combine(local, map(i));
+    partial[b] = local;
+  });
   T total = identity;
   for (std::size_t b = 0; b < blocks; ++b) total = combine(total, partial[b]);
   return total;

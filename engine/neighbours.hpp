@@ -34,25 +34,10 @@ struct CellGrid {
   int cell_of(const Vec<D>& p) const;
   void build(const std::vector<Vec<D>>& positions);
 
-  // Calls f(j) for every particle in the 3^D cells around the cell of p (clamped to the grid), in
-  // a fixed order: by cell, then by index. The candidates of every search within one cell edge.
-  template <class F>
-  void for_each_near(const Vec<D>& p, F&& f) const {
-    Eigen::Matrix<int, D, 1> c;
-    for (int a = 0; a < D; ++a) c[a] = std::clamp(static_cast<int>(std::floor((p[a] - origin[a]) / cell)), 0, dims[a] - 1);
-    const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
-    const int zhi = (D == 3) ? std::min(c[D - 1] + 1, dims[D - 1] - 1) : 0;
-    for (int z = zlo; z <= zhi; ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims[1] - 1); ++y)
-        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, dims[0] - 1); ++x) {
-          const int id = (D == 3) ? x + dims[0] * (y + dims[1] * z) : x + dims[0] * y;
-          for (int s = cell_start[id]; s < cell_start[id + 1]; ++s) f(sorted[s]);
-        }
-  }
-
-  // The same candidates, in the same order, as ranges [begin, end) of `sorted`, leaving out the
-  // cells that lie farther than radius from p (to kCellCullSlack): f(begin, end), adjacent cells of a row merged into
-  // one range. With cells one list radius wide, a 3D stencil's 8 corner cells are out of reach of
+  // The candidates of a search within radius of p, as ranges [begin, end) of `sorted`: the 3^D
+  // cells around the cell of p (clamped to the grid), in a fixed order (by cell, then by index),
+  // leaving out the cells that lie farther than radius from p (to kCellCullSlack): f(begin, end),
+  // adjacent cells of a row merged into one range. With cells one list radius wide, a 3D stencil's 8 corner cells are out of reach of
   // about half the points of the centre cell and its 12 edge cells of a fifth: about a quarter of
   // the candidates, none of which can be a neighbour. A cell's distance from p is measured to the
   // face it shares with p's own cell, so the grid's outer cells (which also hold the particles
@@ -152,7 +137,7 @@ bool build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
   const double r2 = radius * radius;
   list.offsets.resize(n + 1);
   list.offsets[0] = 0;
-  // Every neighbour of i in a fixed order (CellGrid::for_each_near_range, the order of for_each_near).
+  // Every neighbour of i in a fixed order (CellGrid::for_each_near_range).
   auto visit = [&](std::size_t i, auto&& f) {
     const Vec<D> p = positions[i];
     const Vec<D>* const pos = positions.data();

@@ -583,17 +583,21 @@ class GStoP final : public WallModel<D> {
     // Slots per particle: the stamp points within re of it (the only ones that can be kept). In 3D
     // the layered stamp has 50 points per contact and at most 22 lie within re, so reserving the
     // full stamp held most of a near-wall particle's memory in empty slots.
+    // A stamp point's depth behind i (m, layer m) and whether it can lie within re, from its
+    // lattice indices alone: the slot count and the build's first test, one expression for both.
+    auto depth_of = [&](double d, int m) { return paper ? 2.0 * d : d + (0.5 + m) * l0; };
     const double slot_reach2 = re2 * (1.0 + kSlotSlack) * (1.0 + kSlotSlack);
+    auto within_reach = [&](double depth, int a, int b) { return depth * depth + (a * a + b * b) * l0 * l0 < slot_reach2; };
     out.layout(n, [&](std::size_t i) {
       int slots = 0;
       const int bmax = (D == 3) ? half : 0;
       for (int c = 0; c < contacts.count[i]; ++c) {
         const double d = contacts.of(i)[c].distance;
         for (int m = 0; m < layers; ++m) {
-          const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
+          const double depth = depth_of(d, m);
           for (int a = -half; a <= half; ++a)
             for (int b = -bmax; b <= bmax; ++b)
-              if (depth * depth + (a * a + b * b) * l0 * l0 < slot_reach2) ++slots;
+              if (within_reach(depth, a, b)) ++slots;
         }
       }
       return slots;
@@ -626,12 +630,11 @@ class GStoP final : public WallModel<D> {
         for (int m = 0; m < layers; ++m)
           for (int a = -half; a <= half; ++a)
             for (int b = -bmax; b <= bmax; ++b) {
-              const double depth = paper ? 2.0 * d : d + (0.5 + m) * l0;
-              // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): the
-              // point's distance, known from its lattice indices, skips those before the point is
-              // formed. The kernel test below keeps only |off| < re; the 1e-9 margin only has to
-              // cover the rounding of off, and the slot count uses the same test.
-              if (depth * depth + (a * a + b * b) * l0 * l0 >= slot_reach2) continue;
+              const double depth = depth_of(d, m);
+              // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): those are
+              // skipped before the point is formed. The kernel test below keeps only |off| < re;
+              // the 1e-9 margin only has to cover the rounding of off.
+              if (!within_reach(depth, a, b)) continue;
               Vec<D> lateral = a * l0 * frame.col(1);
               if constexpr (D == 3) lateral += b * l0 * frame.col(2);
               const Vec<D> off = depth * nh + lateral;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <cstdint>
 #include <random>
@@ -12,6 +13,26 @@
 #include <utility>
 
 using namespace slosh::engine;
+
+namespace {
+// The full 3^D stencil around the cell of p (clamped to the grid), by cell then by index: the
+// candidates CellGrid::for_each_near_range must give, less the cells beyond reach. Written out
+// here as the plain reference the culled ranges are checked against.
+template <int D, class F>
+void for_each_in_stencil(const CellGrid<D>& grid, const Vec<D>& p, F&& f) {
+  Eigen::Matrix<int, D, 1> c;
+  for (int a = 0; a < D; ++a)
+    c[a] = std::clamp(static_cast<int>(std::floor((p[a] - grid.origin[a]) / grid.cell)), 0, grid.dims[a] - 1);
+  const int zlo = (D == 3) ? std::max(c[D - 1] - 1, 0) : 0;
+  const int zhi = (D == 3) ? std::min(c[D - 1] + 1, grid.dims[D - 1] - 1) : 0;
+  for (int z = zlo; z <= zhi; ++z)
+    for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, grid.dims[1] - 1); ++y)
+      for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, grid.dims[0] - 1); ++x) {
+        const int id = (D == 3) ? x + grid.dims[0] * (y + grid.dims[1] * z) : x + grid.dims[0] * y;
+        for (int s = grid.cell_start[id]; s < grid.cell_start[id + 1]; ++s) f(grid.sorted[s]);
+      }
+}
+}  // namespace
 
 TEMPLATE_TEST_CASE_SIG("cell-list neighbour list equals the O(N^2) search", "[neighbours]", ((int D), D), 2, 3) {
   const double l0 = 0.01, radius = 2.6 * l0;
@@ -60,7 +81,7 @@ TEMPLATE_TEST_CASE_SIG("a pair filter leaves out exactly its pairs and keeps the
 TEMPLATE_TEST_CASE_SIG("culled cell ranges hold every candidate within reach, in the full stencil's order",
                        "[neighbours]", ((int D), D), 2, 3) {
   // build_neighbour_list scans CellGrid::for_each_near_range, which leaves out the cells farther
-  // than the radius from the point. Against the full 3^D stencil (for_each_near), filtered by
+  // than the radius from the point. Against the full 3^D stencil (for_each_in_stencil), filtered by
   // distance: the same particles in the same order, for points anywhere (inside cells, on cell
   // faces, outside the grid, where particles are clamped into the outer cells).
   const double l0 = 0.01, radius = 2.6 * l0;
@@ -70,7 +91,7 @@ TEMPLATE_TEST_CASE_SIG("culled cell ranges hold every candidate within reach, in
     std::size_t full_candidates = 0, kept_candidates = 0;
     for (const Vec<D>& q : pts) {
       std::vector<int> expected, got;
-      grid.for_each_near(q, [&](int j) {
+      for_each_in_stencil(grid, q, [&](int j) {
         ++full_candidates;
         if ((pts[j] - q).squaredNorm() < radius * radius) expected.push_back(j);
       });
