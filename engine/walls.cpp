@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "engine/mirror_sums.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -537,13 +538,12 @@ namespace {
 // allocates nothing once the largest stamp has been seen.
 template <int D>
 struct MirrorSums {
-  typedef double V2 __attribute__((vector_size(16)));  // two points
-  std::vector<V2> x[D], u[D], support;
+  std::vector<double> x[D], u[D], support;  // per mirror point, padded to a multiple of four
   std::vector<Vec<D>> mirror;  // m, r_k' - r_i of the particle's stamp points (sized by the caller)
-  void resize(std::size_t pairs) {
-    if (support.size() >= pairs) return;
-    support.resize(pairs);
-    for (int a = 0; a < D; ++a) x[a].resize(pairs), u[a].resize(pairs);
+  void resize(std::size_t points) {
+    if (support.size() >= points) return;
+    support.resize(points);
+    for (int a = 0; a < D; ++a) x[a].resize(points), u[a].resize(points);
   }
 };
 
@@ -668,63 +668,44 @@ class GStoP final : public WallModel<D> {
       // 2. The kernel sum at every mirror point, in one pass over i's neighbours: its total is the
       // support that fades the point in, and with the velocities it is the Shepard average of the fluid velocity
       // there (eq. 36, normalised as eq. 25). Squared distances, no square root; the inner loop
-      // runs over the points, contiguous, so it vectorises.
-      // The points are taken two at a time (GCC vector types: SSE2 on x86-64, scalar code where a
-      // target has no vector unit); an odd count is padded with a point far from everything,
-      // whose weights are zero.
-      const int pairs = (m + 1) / 2;
-      sums.resize(static_cast<std::size_t>(pairs));
+      // runs over the points, contiguous, so it vectorises (engine/mirror_sums.hpp: four points at
+      // a time, in AVX2 registers where the CPU has them, the same bits either way). The count is
+      // padded to a multiple of four with points far from everything, whose weights are zero.
+      constexpr int lanes = detail::kMirrorLanes;
+      const int groups = (m + lanes - 1) / lanes;
+      sums.resize(static_cast<std::size_t>(lanes * groups));
       constexpr double kFar = 1e30;  // m: no particle lies within re of it
-      for (int p = 0; p < 2 * pairs; ++p) {
-        const int h = p / 2, lane = p % 2;
+      for (int p = 0; p < lanes * groups; ++p) {
+        const auto q = static_cast<std::size_t>(p);
         if (p < m) {
-          const Vec<D>& mirror = sums.mirror[static_cast<std::size_t>(p)];
+          const Vec<D>& mirror = sums.mirror[q];
           const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
-          sums.support[h][lane] = w;
+          sums.support[q] = w;
           for (int a = 0; a < D; ++a) {
-            sums.x[a][h][lane] = positions[i][a] + mirror[a];
-            sums.u[a][h][lane] = w * velocities[i][a];
+            sums.x[a][q] = positions[i][a] + mirror[a];
+            sums.u[a][q] = w * velocities[i][a];
           }
         } else {
-          sums.support[h][lane] = 0.0;
-          for (int a = 0; a < D; ++a) sums.x[a][h][lane] = kFar, sums.u[a][h][lane] = 0.0;
+          sums.support[q] = 0.0;
+          for (int a = 0; a < D; ++a) sums.x[a][q] = kFar, sums.u[a][q] = 0.0;
         }
       }
-      using V2 = typename MirrorSums<D>::V2;
-      V2* __restrict const support = sums.support.data();
-      const V2* __restrict const x0 = sums.x[0].data();
-      const V2* __restrict const x1 = sums.x[1].data();
-      const V2* __restrict const x2 = sums.x[D - 1].data();  // unused in 2D
-      V2* __restrict const u0 = sums.u[0].data();
-      V2* __restrict const u1 = sums.u[1].data();
-      V2* __restrict const u2 = sums.u[D - 1].data();
-      const double inv_re2 = 1.0 / re2;
-      const V2 zero = {0.0, 0.0};
-      for (int s = list.begin(i); s < list.end(i); ++s) {
-        const int j = list.index[s];
-        const double p0 = positions[j][0], p1 = positions[j][1], p2 = positions[j][D - 1];
-        const double v0 = velocities[j][0], v1 = velocities[j][1], v2 = velocities[j][D - 1];
-        // kernel_weight_squared without its branch or division: t <= 0 beyond re gives w = 0
-        // (at most a 1e-48 weight where r^2 rounds just below re^2, below any sum's round-off).
-        for (int h = 0; h < pairs; ++h) {
-          const V2 d0 = p0 - x0[h], d1 = p1 - x1[h];
-          V2 r2 = d0 * d0 + d1 * d1;
-          if constexpr (D == 3) {
-            const V2 d2 = p2 - x2[h];
-            r2 += d2 * d2;
-          }
-          const V2 t0 = 1.0 - r2 * inv_re2;
-          const V2 t = t0 > zero ? t0 : zero;
-          const V2 w = t * t * t;
-          support[h] += w;
-          u0[h] += w * v0;
-          u1[h] += w * v1;
-          if constexpr (D == 3) u2[h] += w * v2;
-        }
+      detail::MirrorSumArgs args;
+      args.positions = positions.data()->data();
+      args.velocities = velocities.data()->data();
+      args.neighbours = list.index.data() + list.begin(i);
+      args.count = list.end(i) - list.begin(i);
+      args.groups = groups;
+      args.support = sums.support.data();
+      for (int a = 0; a < 3; ++a) {
+        args.x[a] = sums.x[a < D ? a : D - 1].data();
+        args.u[a] = sums.u[a < D ? a : D - 1].data();
       }
+      args.inv_re2 = 1.0 / re2;
+      detail::add_mirror_sums<D>(args);
       // 3. Keep the points whose mirror lies in fluid, in order, their weights faded by the
       // support, with the no-slip velocity: the mean of u_k and u(r_k') is u_wall.
-      auto at = [](const std::vector<V2>& v, int p) { return v[static_cast<std::size_t>(p / 2)][p % 2]; };
+      auto at = [](const std::vector<double>& v, int p) { return v[static_cast<std::size_t>(p)]; };
       k = first;
       for (int p = 0; p < m; ++p) {
         const double total = at(sums.support, p);

@@ -1,3 +1,4 @@
+#include "engine/mirror_sums.hpp"
 #include "engine/operators.hpp"
 #include "engine/ppe.hpp"
 #include "engine/walls.hpp"
@@ -29,6 +30,98 @@ TEMPLATE_TEST_CASE_SIG("stamp frame is orthonormal, right-handed and maps e_x on
     REQUIRE((R * R.transpose() - Mat<D>::Identity()).norm() < 1e-12);
     REQUIRE(R.determinant() == Approx(1.0).margin(1e-12));
     REQUIRE((R * Vec<D>::UnitX() - n).norm() < 1e-12);
+  }
+}
+
+namespace {
+
+// G-StoP's mirror sums (engine/mirror_sums.hpp) on a random cloud: neighbours around the origin,
+// mirror points among them (some farther than re from every neighbour), padded as walls.cpp pads.
+template <int D>
+struct MirrorSumCase {
+  static constexpr double re = 0.021;  // m
+  int points;
+  std::vector<double> positions, velocities;  // D per particle
+  std::vector<int> neighbours;
+  std::vector<double> x[3], support, u[3];  // 4 * groups each
+  explicit MirrorSumCase(int points_, unsigned seed) : points(points_) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> box(-2.6 * re / 2.1, 2.6 * re / 2.1), speed(-1.0, 1.0);
+    const int n = 60;
+    for (int j = 0; j < n * D; ++j) positions.push_back(box(rng)), velocities.push_back(speed(rng));
+    for (int j = 0; j < n; j += 1 + j % 2) neighbours.push_back(j);  // a subset, out of order below
+    std::shuffle(neighbours.begin(), neighbours.end(), rng);
+    const int padded = 4 * groups();
+    for (int a = 0; a < 3; ++a) x[a].assign(static_cast<std::size_t>(padded), 1e30), u[a].assign(static_cast<std::size_t>(padded), 0.0);
+    support.assign(static_cast<std::size_t>(padded), 0.0);
+    for (int p = 0; p < points; ++p) {
+      for (int a = 0; a < D; ++a) x[a][static_cast<std::size_t>(p)] = 1.5 * box(rng);
+      support[static_cast<std::size_t>(p)] = 0.25 * (p + 1);  // sums are added to what is there
+      for (int a = 0; a < D; ++a) u[a][static_cast<std::size_t>(p)] = speed(rng);
+    }
+  }
+  int groups() const { return (points + 3) / 4; }
+  detail::MirrorSumArgs args() {
+    detail::MirrorSumArgs g;
+    g.positions = positions.data();
+    g.velocities = velocities.data();
+    g.neighbours = neighbours.data();
+    g.count = static_cast<int>(neighbours.size());
+    g.groups = groups();
+    g.support = support.data();
+    for (int a = 0; a < 3; ++a) g.x[a] = x[a < D ? a : D - 1].data(), g.u[a] = u[a < D ? a : D - 1].data();
+    g.inv_re2 = 1.0 / (re * re);
+    return g;
+  }
+};
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("G-StoP's mirror sums equal the kernel sums, and the AVX2 path gives the baseline's bits", "[walls]",
+                       ((int D), D), 2, 3) {
+  for (int points : {1, 4, 7, 22, 45}) {
+    INFO(points << " mirror points");
+    MirrorSumCase<D> base(points, 11u + static_cast<unsigned>(points));
+    // The reference: kernel_weight_squared summed in the same order, scalar.
+    std::vector<double> support = base.support, u[D];
+    for (int a = 0; a < D; ++a) u[a] = base.u[a];
+    const double re2 = MirrorSumCase<D>::re * MirrorSumCase<D>::re;
+    int beyond = 0;
+    for (int p = 0; p < points; ++p) {
+      const auto q = static_cast<std::size_t>(p);
+      bool reached = false;
+      for (int j : base.neighbours) {
+        double r2 = 0.0;
+        for (int a = 0; a < D; ++a) r2 += std::pow(base.positions[static_cast<std::size_t>(D * j + a)] - base.x[a][q], 2);
+        const double w = kernel_weight_squared(r2, re2);
+        reached = reached || w > 0.0;
+        support[q] += w;
+        for (int a = 0; a < D; ++a) u[a][q] += w * base.velocities[static_cast<std::size_t>(D * j + a)];
+      }
+      beyond += reached ? 0 : 1;
+    }
+    MirrorSumCase<D> avx = base;
+    detail::add_mirror_sums_baseline<D>(base.args());
+    for (int p = 0; p < 4 * base.groups(); ++p) {
+      const auto q = static_cast<std::size_t>(p);
+      if (p >= points) {  // padding: nothing reaches it
+        REQUIRE(base.support[q] == 0.0);
+        for (int a = 0; a < D; ++a) REQUIRE(base.u[a][q] == 0.0);
+        continue;
+      }
+      REQUIRE(base.support[q] == Approx(support[q]).epsilon(1e-13));
+      for (int a = 0; a < D; ++a) REQUIRE(base.u[a][q] == Approx(u[a][q]).epsilon(1e-13).margin(1e-13));
+    }
+    if (points >= 22) REQUIRE(beyond > 0);  // the cloud also tests points nobody reaches
+    if (!detail::cpu_has_avx2()) {
+      WARN("this CPU has no AVX2: only the baseline path was tested");
+      continue;
+    }
+    detail::add_mirror_sums_avx2<D>(avx.args());
+    for (std::size_t q = 0; q < base.support.size(); ++q) {
+      REQUIRE(avx.support[q] == base.support[q]);
+      for (int a = 0; a < D; ++a) REQUIRE(avx.u[a][q] == base.u[a][q]);
+    }
   }
 }
 

@@ -1,0 +1,49 @@
+#include "engine/mirror_sums.hpp"
+
+namespace slosh::engine::detail {
+namespace {
+
+namespace baseline {
+#include "engine/mirror_sums_body.inc"
+}  // namespace baseline
+
+// "avx2" alone: GCC enables fused multiply-add only with "fma", so the products and sums round
+// as on the baseline path.
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+#include "engine/mirror_sums_body.inc"
+}  // namespace avx2
+#pragma GCC pop_options
+
+}  // namespace
+
+template <int D>
+void add_mirror_sums_baseline(const MirrorSumArgs& args) {
+  baseline::sums_body<D>(args);
+}
+
+template <int D>
+void add_mirror_sums_avx2(const MirrorSumArgs& args) {
+  avx2::sums_body<D>(args);
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+template <int D>
+void add_mirror_sums(const MirrorSumArgs& args) {
+  if (cpu_has_avx2()) add_mirror_sums_avx2<D>(args);
+  else add_mirror_sums_baseline<D>(args);
+}
+
+template void add_mirror_sums<2>(const MirrorSumArgs&);
+template void add_mirror_sums<3>(const MirrorSumArgs&);
+template void add_mirror_sums_baseline<2>(const MirrorSumArgs&);
+template void add_mirror_sums_baseline<3>(const MirrorSumArgs&);
+template void add_mirror_sums_avx2<2>(const MirrorSumArgs&);
+template void add_mirror_sums_avx2<3>(const MirrorSumArgs&);
+
+}  // namespace slosh::engine::detail
