@@ -5,7 +5,7 @@ add_library(slosh_engine
   model.cpp
   neighbours.cpp
   walls.cpp
-  mirror_sums.cpp
+  kernel_sums.cpp
   seeding.cpp
   probes.cpp
   tank_probes.cpp

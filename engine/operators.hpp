@@ -7,6 +7,7 @@
 // |r_ij| < re and over i's virtual wall points k. A virtual point's scalar value is
 // phi_k = phi_source + pressure_offset_k (see walls.hpp); pass walls = nullptr for fluid only.
 #include "core/parallel.hpp"
+#include "engine/kernel_sums.hpp"
 #include "engine/model.hpp"
 #include "engine/neighbours.hpp"
 #include "engine/walls.hpp"
@@ -295,30 +296,46 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
       out[i] = (C[i] * G).trace();
       return;
     }
-    // The 2D sample points x = r_i +- l0 e_a, all summed in one pass over the neighbours.
+    // The 2D sample points x = r_i +- l0 e_a, all summed in one pass over the neighbours
+    // (engine/kernel_sums.hpp: four points at a time, the same bits as the scalar sum), then over
+    // the virtual points.
     const double re2 = re * re;
-    Vec<D> x[2 * D];
-    double wsum[2 * D], usum[2 * D];
+    constexpr int slots = detail::kLatticeSlots;
+    constexpr double kFar = 1e30;  // m: the padding slots, beyond re of everything
+    double x[3][slots], wsum[slots], usum[slots];
+    for (int p = 0; p < slots; ++p) {
+      for (int c = 0; c < 3; ++c) x[c][p] = kFar;
+      wsum[p] = usum[p] = 0.0;
+    }
     for (int a = 0; a < D; ++a)
       for (int sgn = 0; sgn < 2; ++sgn) {
         const int p = 2 * a + sgn;
-        x[p] = pos[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
-        wsum[p] = kernel_weight_squared((pos[i] - x[p]).squaredNorm(), re2);
+        const Vec<D> xp = pos[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
+        for (int c = 0; c < D; ++c) x[c][p] = xp[c];
+        wsum[p] = kernel_weight_squared((pos[i] - xp).squaredNorm(), re2);
         usum[p] = wsum[p] * u[i][a];
       }
-    auto add = [&](const Vec<D>& r, const Vec<D>& v) {
-      for (int p = 0; p < 2 * D; ++p) {
-        const double w = kernel_weight_squared((r - x[p]).squaredNorm(), re2);
-        wsum[p] += w;
-        usum[p] += w * v[p / 2];
-      }
-    };
-    for (int s = list.begin(i); s < list.end(i); ++s) {
-      const int j = list.index[s];
-      add(pos[j], u[j]);
-    }
+    detail::LatticeSumArgs sums;
+    sums.positions = pos.data()->data();
+    sums.velocities = u.data()->data();
+    sums.neighbours = list.index.data() + list.begin(i);
+    sums.count = list.end(i) - list.begin(i);
+    for (int c = 0; c < 3; ++c) sums.x[c] = x[c];
+    sums.support = wsum;
+    sums.u = usum;
+    sums.re2 = re2;
+    detail::add_lattice_sums<D>(sums);
     if (walls)
-      for (int k = walls->begin(i); k < walls->end(i); ++k) add(pos[i] + walls->offset[k], walls->velocity[k]);
+      for (int k = walls->begin(i); k < walls->end(i); ++k) {
+        const Vec<D> r = pos[i] + walls->offset[k];
+        for (int p = 0; p < 2 * D; ++p) {
+          Vec<D> xp;
+          for (int c = 0; c < D; ++c) xp[c] = x[c][p];
+          const double w = kernel_weight_squared((r - xp).squaredNorm(), re2);
+          wsum[p] += w;
+          usum[p] += w * walls->velocity[k][p / 2];
+        }
+      }
     double div = 0.0;
     for (int a = 0; a < D; ++a) {
       const double plus = wsum[2 * a] > 0.0 ? usum[2 * a] / wsum[2 * a] : u[i][a];

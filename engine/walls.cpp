@@ -2,7 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
-#include "engine/mirror_sums.hpp"
+#include "engine/kernel_sums.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -668,7 +668,7 @@ class GStoP final : public WallModel<D> {
       // 2. The kernel sum at every mirror point, in one pass over i's neighbours: its total is the
       // support that fades the point in, and with the velocities it is the Shepard average of the fluid velocity
       // there (eq. 36, normalised as eq. 25). Squared distances, no square root; the inner loop
-      // runs over the points, contiguous, so it vectorises (engine/mirror_sums.hpp: four points at
+      // runs over the points, contiguous, so it vectorises (engine/kernel_sums.hpp: four points at
       // a time, in AVX2 registers where the CPU has them, the same bits either way). The count is
       // padded to a multiple of four with points far from everything, whose weights are zero.
       constexpr int lanes = detail::kMirrorLanes;

@@ -1,7 +1,11 @@
+#include "engine/kernel_sums.hpp"
 #include "engine/operators.hpp"
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
 
 using namespace slosh::engine;
 
@@ -293,5 +297,79 @@ TEST_CASE("neighbour-minimum reference: exact for a linear field on a full latti
     // P_min as reference: the gradient leans toward the close neighbour, so the acceleration
     // -grad P / rho points away from it, at a tenth of g or more.
     CHECK(-minimum.x() / rho < -0.1 * g);
+  }
+}
+
+// The lattice divergence's sums (engine/kernel_sums.hpp) against the scalar loop they replaced,
+// kernel_weight_squared summed neighbour by neighbour: the same bits, on both code paths, with
+// neighbours inside, on and beyond re of the sample points.
+TEMPLATE_TEST_CASE_SIG("the lattice divergence's vector sums give the scalar sums' bits on both code paths", "[operators]",
+                       ((int D), D), 2, 3) {
+  std::mt19937 rng(17);
+  const double l0 = 0.01, re = 2.1 * l0, re2 = re * re;
+  std::uniform_real_distribution<double> box(-2.6 * l0, 2.6 * l0), speed(-1.0, 1.0);
+  const int n = 80;
+  std::vector<double> positions, velocities;
+  for (int k = 0; k < n * D; ++k) positions.push_back(box(rng)), velocities.push_back(speed(rng));
+  // Two neighbours exactly re from sample point 0 (r^2 rounds to re^2 or just off it).
+  for (int c = 0; c < D; ++c) positions[static_cast<std::size_t>(c)] = (c == 0 ? l0 + re : 0.0);
+  for (int c = 0; c < D; ++c) positions[static_cast<std::size_t>(D + c)] = (c == 1 ? re : 0.0) + (c == 0 ? l0 : 0.0);
+  std::vector<int> neighbours;
+  for (int j = 0; j < n; ++j) neighbours.push_back((j * 37) % n);
+  constexpr int slots = detail::kLatticeSlots;
+  double x[3][slots], w0[slots], u0[slots];
+  for (int p = 0; p < slots; ++p) {
+    for (int c = 0; c < 3; ++c) x[c][p] = 1e30;
+    w0[p] = u0[p] = 0.0;
+  }
+  for (int p = 0; p < 2 * D; ++p) {
+    for (int c = 0; c < D; ++c) x[c][p] = (c == p / 2 ? (p % 2 == 0 ? l0 : -l0) : 0.0);
+    w0[p] = 0.5 + p, u0[p] = -0.25 * p;  // the sums are added to what is there
+  }
+  double w_ref[slots], u_ref[slots];
+  std::copy(w0, w0 + slots, w_ref);
+  std::copy(u0, u0 + slots, u_ref);
+  int beyond = 0;
+  for (int j : neighbours)
+    for (int p = 0; p < 2 * D; ++p) {
+      Vec<D> r, xp;
+      for (int c = 0; c < D; ++c) r[c] = positions[static_cast<std::size_t>(D * j + c)], xp[c] = x[c][p];
+      const double w = kernel_weight_squared((r - xp).squaredNorm(), re2);
+      beyond += w == 0.0 ? 1 : 0;
+      w_ref[p] += w;
+      u_ref[p] += w * velocities[static_cast<std::size_t>(D * j + p / 2)];
+    }
+  REQUIRE(beyond > 0);
+  auto run = [&](void (*f)(const detail::LatticeSumArgs&), double* w, double* u) {
+    std::copy(w0, w0 + slots, w);
+    std::copy(u0, u0 + slots, u);
+    detail::LatticeSumArgs a;
+    a.positions = positions.data();
+    a.velocities = velocities.data();
+    a.neighbours = neighbours.data();
+    a.count = static_cast<int>(neighbours.size());
+    for (int c = 0; c < 3; ++c) a.x[c] = x[c];
+    a.support = w;
+    a.u = u;
+    a.re2 = re2;
+    f(a);
+  };
+  double w[slots], u[slots];
+  run(&detail::add_lattice_sums_baseline<D>, w, u);
+  for (int p = 0; p < slots; ++p) {
+    INFO("point " << p);
+    REQUIRE(w[p] == (p < 2 * D ? w_ref[p] : 0.0));
+    REQUIRE(u[p] == (p < 2 * D ? u_ref[p] : 0.0));
+  }
+  if (!detail::cpu_has_avx2()) {
+    WARN("this CPU has no AVX2: only the baseline path was tested");
+    return;
+  }
+  double wa[slots], ua[slots];
+  run(&detail::add_lattice_sums_avx2<D>, wa, ua);
+  for (int p = 0; p < slots; ++p) {
+    INFO("point " << p);
+    REQUIRE(wa[p] == w[p]);
+    REQUIRE(ua[p] == u[p]);
   }
 }

@@ -1,4 +1,4 @@
-#include "engine/mirror_sums.hpp"
+#include "engine/kernel_sums.hpp"
 #include "engine/operators.hpp"
 #include "engine/ppe.hpp"
 #include "engine/walls.hpp"
@@ -35,7 +35,7 @@ TEMPLATE_TEST_CASE_SIG("stamp frame is orthonormal, right-handed and maps e_x on
 
 namespace {
 
-// G-StoP's mirror sums (engine/mirror_sums.hpp) on a random cloud: neighbours around the origin,
+// G-StoP's mirror sums (engine/kernel_sums.hpp) on a random cloud: neighbours around the origin,
 // mirror points among them (some farther than re from every neighbour), padded as walls.cpp pads.
 template <int D>
 struct MirrorSumCase {
