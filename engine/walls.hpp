@@ -8,6 +8,7 @@
 // the velocity u_k. G-StoP sources its points from i itself (eq. 33: P_k - P_i is the hydrostatic
 // Neumann value, known); a mirror model such as ERP sources them from fluid particles j. The
 // operators and the PPE never ask which model is active (STYLE.md, point 3).
+#include "core/parallel.hpp"
 #include "engine/model.hpp"
 #include "engine/motion.hpp"
 #include "engine/neighbours.hpp"
@@ -217,8 +218,11 @@ struct VirtualPoints {
   void layout(std::size_t n, Bound&& bound) {
     offsets.resize(n + 1);
     count.resize(n);
+    // The bounds in parallel (G-StoP's walks its stamp's lattice indices: serial, it was a tenth
+    // of the glass's wall terms), their running sum serially.
+    parallel_for(n, [&](std::size_t i) { count[i] = bound(i); });
     offsets[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + bound(i);
+    for (std::size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
     const std::size_t capacity = static_cast<std::size_t>(offsets[n]);
     for (auto* v : {&offset, &velocity}) v->resize(capacity);
     weight.resize(capacity);
