@@ -587,7 +587,17 @@ class GStoP final : public WallModel<D> {
     // lattice indices alone: the slot count and the build's first test, one expression for both.
     auto depth_of = [&](double d, int m) { return paper ? 2.0 * d : d + (0.5 + m) * l0; };
     const double slot_reach2 = re2 * (1.0 + kSlotSlack) * (1.0 + kSlotSlack);
-    auto within_reach = [&](double depth, int a, int b) { return depth * depth + (a * a + b * b) * l0 * l0 < slot_reach2; };
+    // (a^2 + b^2) l0^2 of each lateral index pair, formed once a build as the test below formed it
+    // in its loop.
+    const int side_b = D == 3 ? 2 * half + 1 : 1;
+    lateral2_.resize(static_cast<std::size_t>((2 * half + 1) * side_b));
+    for (int a = -half; a <= half; ++a)
+      for (int b = -(side_b / 2); b <= side_b / 2; ++b)
+        lateral2_[static_cast<std::size_t>((a + half) * side_b + b + side_b / 2)] = (a * a + b * b) * l0 * l0;
+    const double* const lateral2 = lateral2_.data();
+    auto within_reach = [&](double depth, int a, int b) {
+      return depth * depth + lateral2[(a + half) * side_b + b + side_b / 2] < slot_reach2;
+    };
     out.layout(n, [&](std::size_t i) {
       int slots = 0;
       const int bmax = (D == 3) ? half : 0;
@@ -733,6 +743,8 @@ class GStoP final : public WallModel<D> {
 
  private:
   static int layer_count(const Model<D>& m) { return static_cast<int>(std::ceil(m.re / m.l0 - 0.5)); }
+  // Scratch of build (one thread calls it at a time): kept so that a step allocates nothing.
+  mutable std::vector<double> lateral2_;
   static int lateral_reach(const Model<D>& m) { return static_cast<int>(std::floor(m.re / m.l0)); }
 };
 

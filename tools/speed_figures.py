@@ -9,13 +9,15 @@
              --pinned N adds one-thread runs held on each of CPUs 0..N-1 (taskset), in the same
              rounds: the cores of a shared or virtual machine need not run at one speed.
              --baseline PATH runs another slosh binary (the code before a change) in the same
-             rounds, the two binaries taking turns to go first, and compares their medians.
+             rounds, the two binaries taking turns to go first, and compares their medians (the
+             glass section too).
   growth     the same tank at l0 = 5, 2.5 and 1.25 mm (9,600 / 38,400 / 153,600 particles), same
              number of steps, 2 threads, --repeat runs per size (sizes alternating, medians): us per
              particle-step and PPE iterations against the smallest; the growth of each from 10k to
              160k particles.
   glass      scenarios/wine-glass.toml at its default l0, a short stretch of the motion: the wall
-             pass (wall queries + wall terms + guard) as a fraction of the step.
+             pass (wall queries + wall terms + guard) as a fraction of the step (the sum of
+             summary.json's phases less output, whose cost is the scene's probe and frame rate).
   terms      the per-step tank with each optional physics term switched off in turn (viscosity,
              artificial viscosity, collision) and all three off, 2 threads, the variants alternating:
              us per particle-step against the run with every term on ("a scene pays only for what
@@ -86,8 +88,8 @@ def main():
     ap.add_argument("--pinned", type=int, default=0, metavar="N",
                     help="per-step: also run one thread held on each of CPUs 0..N-1 (taskset)")
     ap.add_argument("--baseline", metavar="PATH",
-                    help="per-step: also run this slosh binary (the code before a change) at 1 and 2 threads in "
-                         "every round, the two binaries' order alternating, and compare")
+                    help="per-step and glass: also run this slosh binary (the code before a change) in every "
+                         "round (per-step at 1 and 2 threads), the two binaries' order alternating, and compare")
     args = ap.parse_args()
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
@@ -186,15 +188,20 @@ def main():
     if "glass" in only:
         # The default (facets reused while a particle moves < 0.1 l0 relative to the glass) and
         # every particle queried exactly, alternating.
-        runs = {"reuse": [], "exact": []}
+        # With --baseline, the other binary's default run joins each round (the two taking turns
+        # to go first), so that both wall shares see the same host.
+        runs = {"reuse": [], "exact": [], "base": []}
         for r in range(args.repeat):
-            for name, reuse in (("reuse", None), ("exact", "0")):
+            variants = [("reuse", None, None), ("exact", "0", None)]
+            if args.baseline:
+                variants = ([("base", None, args.baseline)] + variants) if r % 2 else (variants + [("base", None, args.baseline)])
+            for name, reuse, binary in variants:
                 sets = ["simulation.end_time=0.1"] + ([f"model.wall_reuse_distance={reuse}"] if reuse else [])
-                runs[name].append(run(args, "wine-glass.toml", os.path.join(args.out, f"glass-{name}-{r}"), sets, 2))
+                runs[name].append(run(args, "wine-glass.toml", os.path.join(args.out, f"glass-{name}-{r}"), sets, 2, binary=binary))
         def share(s):
             sp = split(s)
             return sum(sp.get(k, 0) for k in WALL_PHASES), sp
-        med = {k: statistics.median(share(s)[0] for s in v) for k, v in runs.items()}
+        med = {k: statistics.median(share(s)[0] for s in v) for k, v in runs.items() if v}
         s = runs["reuse"][-1]
         sp = share(s)[1]
         fig["glass"] = {"particles": s["particles"], "steps": s["steps"], "us": statistics.median(x["us_per_particle_step"] for x in runs["reuse"]),
@@ -209,6 +216,12 @@ def main():
                f"{', '.join(f'{100 * x:.1f}' for x in fig['glass']['wall_shares'])} %). Every particle queried exactly "
                f"(model.wall_reuse_distance = 0): {100 * med['exact']:.1f} %. {s['wall_queries']} queries, "
                f"{s.get('wall_queries_reused', 0)} reuses, {s['wall_queries_skipped']} skipped by the far-particle bound.", ""]
+        if args.baseline:
+            b_us = statistics.median(x["us_per_particle_step"] for x in runs["base"])
+            fig["glass"]["baseline"] = {"binary": args.baseline, "us": b_us, "wall_share": med["base"],
+                                        "wall_shares": [share(x)[0] for x in runs["base"]]}
+            md += [f"Against the baseline `{args.baseline}`, the same rounds: {b_us:.2f} us/particle-step, wall pass "
+                   f"**{100 * med['base']:.1f} %** (runs {', '.join(f'{100 * share(x)[0]:.1f}' for x in runs['base'])} %).", ""]
 
     if "terms" in only:
         variants = [("all on", []), ("viscosity off", ["model.viscosity=false"]),

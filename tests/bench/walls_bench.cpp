@@ -140,9 +140,67 @@ void wall_pass(benchmark::State& state, bool filter, int threads) {
   if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
 }
 
+// G-StoP's build on the glass (engine/walls.cpp, GStoP::build): the stamp of every particle within
+// re of the glass and the kernel sums at its mirror points, the wall terms of a run (twice a step).
+// The velocities are a smooth rotating field, so that the Shepard velocity sums do real work.
+void gstop_build(benchmark::State& state, int threads) {
+  const Glass& glass = wine_glass();
+  const auto& pos = glass.position;
+  if (pos.empty()) {
+    fail(state, "no fluid in the glass");
+    return;
+  }
+  engine::WallContacts<3> contacts;
+  contacts.resize(pos.size());
+  contacts.invalidate();
+  engine::update_contacts(glass.walls, glass.model, pos, contacts);
+  engine::Vec<3> lo = pos[0], hi = pos[0];
+  for (const auto& p : pos) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  engine::CellGrid<3> grid;
+  grid.setup(lo, hi, glass.model.list_radius);
+  grid.build(pos);
+  engine::NeighbourList list;
+  engine::build_neighbour_list(grid, pos, glass.model.list_radius, list);
+  std::vector<engine::Vec<3>> vel(pos.size());
+  constexpr double kSpin = 2.0;  // 1/s: u = kSpin e_z x r, a solid-body rotation about the axis
+  for (std::size_t i = 0; i < pos.size(); ++i) vel[i] = kSpin * engine::Vec<3>(-pos[i].y(), pos[i].x(), 0.0);
+  const auto model = engine::make_wall_model<3>("gstop");
+  engine::VirtualPoints<3> points;
+  auto build = [&] { model->build(glass.model, glass.walls, pos, vel, list, contacts, points); };
+  build();
+  std::size_t virtual_points = 0, near = 0;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    virtual_points += static_cast<std::size_t>(points.count[i]);
+    near += contacts.count[i] > 0 ? 1 : 0;
+  }
+  if (virtual_points == 0) fail(state, "G-StoP placed no virtual point on the glass");
+  double one_thread = 0.0;
+  if (threads != kThreadCounts[0]) {
+    ThreadScope one(kThreadCounts[0]);
+    one_thread = baseline_seconds("gstop_build/1", build);
+  }
+  ThreadScope scope(threads);
+  Stopwatch watch;
+  for (auto _ : state) {
+    build();
+    benchmark::DoNotOptimize(points.weight.data());
+  }
+  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * near));  // near-wall particles per second
+  state.counters["particles"] = static_cast<double>(pos.size());
+  state.counters["near_wall"] = static_cast<double>(near);
+  state.counters["virtual_points"] = static_cast<double>(virtual_points);
+  state.counters["omp_threads"] = threads;
+  if (one_thread > 0.0) state.counters["speedup_vs_1_thread"] = one_thread / per_call;
+}
+
 }  // namespace
 
 void register_wall_benchmarks(const Sizes&) {
+  for (int threads : kThreadCounts)
+    benchmark::RegisterBenchmark(("wall_terms/wine_glass/gstop/threads:" + std::to_string(threads)).c_str(),
+                                 [=](benchmark::State& s) { gstop_build(s, threads); })
+        ->UseRealTime()->Unit(benchmark::kMillisecond);
   for (bool filter : {false, true})
     for (int threads : kThreadCounts)
       benchmark::RegisterBenchmark((std::string("wall_pass/wine_glass/") + (filter ? "filter" : "no_filter") + "/threads:" + std::to_string(threads)).c_str(),
