@@ -8,13 +8,19 @@ namespace baseline {
 }  // namespace baseline
 
 // "avx2" alone: GCC enables fused multiply-add only with "fma", so the products and sums round
-// as on the baseline path.
+// as on the baseline path. Only on x86; elsewhere the AVX2 entry points run the baseline copy and
+// cpu_has_avx2() says false.
+#if defined(__x86_64__) || defined(__i386__)
+#define SLOSH_KERNEL_SUMS_AVX2 1
 #pragma GCC push_options
 #pragma GCC target("avx2")
 namespace avx2 {
 #include "engine/kernel_sums_body.inc"
 }  // namespace avx2
 #pragma GCC pop_options
+#else
+namespace avx2 = baseline;
+#endif
 
 }  // namespace
 
@@ -29,8 +35,12 @@ void add_mirror_sums_avx2(const MirrorSumArgs& args) {
 }
 
 bool cpu_has_avx2() {
+#ifdef SLOSH_KERNEL_SUMS_AVX2
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
+#else
+  return false;
+#endif
 }
 
 template <int D>
