@@ -19,8 +19,8 @@ namespace slosh::engine::detail {
 // Four sample points. The arrays are plain doubles, loaded and stored without an alignment
 // assumption: GCC gives a 32-byte vector type the alignment of the widest register of the target
 // it compiles for (16 on baseline x86-64, 32 on the AVX2 path), and std::vector drops a stated one.
-typedef double MirrorLanes __attribute__((vector_size(32)));
-constexpr int kMirrorLanes = 4;
+typedef double Lanes __attribute__((vector_size(32)));
+constexpr int kLanes = 4;
 
 struct MirrorSumArgs {
   const double* positions;   // D coordinates per particle, particle after particle (m)

@@ -681,7 +681,7 @@ class GStoP final : public WallModel<D> {
       // runs over the points, contiguous, so it vectorises (engine/kernel_sums.hpp: four points at
       // a time, in AVX2 registers where the CPU has them, the same bits either way). The count is
       // padded to a multiple of four with points far from everything, whose weights are zero.
-      constexpr int lanes = detail::kMirrorLanes;
+      constexpr int lanes = detail::kLanes;
       const int groups = (m + lanes - 1) / lanes;
       sums.resize(static_cast<std::size_t>(lanes * groups));
       constexpr double kFar = 1e30;  // m: no particle lies within re of it
