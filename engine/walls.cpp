@@ -5,8 +5,10 @@
 #include "engine/kernel_sums.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
+#include <span>
 
 namespace slosh::engine {
 namespace {
@@ -539,7 +541,6 @@ namespace {
 template <int D>
 struct MirrorSums {
   std::vector<double> x[D], u[D], support;  // per mirror point, padded to a multiple of four
-  std::vector<Vec<D>> mirror;  // m, r_k' - r_i of the particle's stamp points (sized by the caller)
   void resize(std::size_t points) {
     if (support.size() >= points) return;
     support.resize(points);
@@ -552,6 +553,36 @@ MirrorSums<D>& mirror_sums() {
   thread_local MirrorSums<D> sums;
   return sums;
 }
+
+// G-StoP's lateral stamp indices (a, b), |a| <= half, |b| <= half_b, grouped by reach: set k holds,
+// in the order a, then b, the pairs whose (a^2 + b^2) l0^2 is one of the k smallest distinct values.
+struct ReachSets {
+  std::vector<double> value;            // m^2, the distinct (a^2 + b^2) l0^2, ascending
+  std::vector<int> start;               // set k is pairs[start[k], start[k + 1])
+  std::vector<std::array<int, 2>> pairs;
+
+  void build(int half, int half_b, double l0) {
+    auto lateral2 = [&](int a, int b) { return (a * a + b * b) * l0 * l0; };  // the expression the reach test always used
+    value.clear();
+    for (int a = -half; a <= half; ++a)
+      for (int b = -half_b; b <= half_b; ++b) value.push_back(lateral2(a, b));
+    std::sort(value.begin(), value.end());
+    value.erase(std::unique(value.begin(), value.end()), value.end());
+    start.assign(1, 0);
+    start.push_back(0);  // set 0: no pair
+    pairs.clear();
+    for (std::size_t k = 1; k <= value.size(); ++k) {
+      for (int a = -half; a <= half; ++a)
+        for (int b = -half_b; b <= half_b; ++b)
+          if (lateral2(a, b) <= value[k - 1]) pairs.push_back({a, b});
+      start.push_back(static_cast<int>(pairs.size()));
+    }
+  }
+  int size(int k) const { return start[static_cast<std::size_t>(k) + 1] - start[static_cast<std::size_t>(k)]; }
+  std::span<const std::array<int, 2>> pairs_of(int k) const {
+    return {pairs.data() + start[static_cast<std::size_t>(k)], static_cast<std::size_t>(size(k))};
+  }
+};
 
 // G-StoP (Shin & Park 2023, section 3.3): a lattice of virtual wall particles stamped behind the
 // nearest polygon of each contact. "paper": the 3x3 (3 in 2D) lattice of eq. 32 in the plane that
@@ -587,39 +618,42 @@ class GStoP final : public WallModel<D> {
     // lattice indices alone: the slot count and the build's first test, one expression for both.
     auto depth_of = [&](double d, int m) { return paper ? 2.0 * d : d + (0.5 + m) * l0; };
     const double slot_reach2 = re2 * (1.0 + kSlotSlack) * (1.0 + kSlotSlack);
-    // (a^2 + b^2) l0^2 of each lateral index pair, formed once a build as the test below formed it
-    // in its loop.
+    // The lateral index pairs (a, b) a layer keeps. Its reach test, depth^2 + (a^2 + b^2) l0^2 <
+    // slot_reach2, is monotone in the second term (a floating-point sum does not fall as a term
+    // grows), so the pairs that pass are those whose (a^2 + b^2) l0^2 is among the first k of the
+    // distinct values in ascending order. Each of these few sets is listed once a build in the
+    // loop's order (a, then b): a layer finds its k with a handful of tests and walks its set,
+    // where testing every pair made the branch that kept or skipped it a fifth of the build (perf).
+    // The same pairs come in the same order as from the full loop, so the points do too.
     const int side_b = D == 3 ? 2 * half + 1 : 1;
-    lateral2_.resize(static_cast<std::size_t>((2 * half + 1) * side_b));
-    for (int a = -half; a <= half; ++a)
-      for (int b = -(side_b / 2); b <= side_b / 2; ++b)
-        lateral2_[static_cast<std::size_t>((a + half) * side_b + b + side_b / 2)] = (a * a + b * b) * l0 * l0;
-    const double* const lateral2 = lateral2_.data();
-    auto within_reach = [&](double depth, int a, int b) {
-      return depth * depth + lateral2[(a + half) * side_b + b + side_b / 2] < slot_reach2;
+    reach_.build(half, side_b / 2, l0);
+    const ReachSets& reach = reach_;
+    // How many of the distinct lateral values a layer at this depth reaches.
+    auto reach_sets = [&](double depth) {
+      const double dd = depth * depth;
+      int k = 0;
+      while (k < static_cast<int>(reach.value.size()) && dd + reach.value[static_cast<std::size_t>(k)] < slot_reach2) ++k;
+      return k;
     };
     out.layout(n, [&](std::size_t i) {
       int slots = 0;
-      const int bmax = (D == 3) ? half : 0;
       for (int c = 0; c < contacts.count[i]; ++c) {
         const double d = contacts.of(i)[c].distance;
-        for (int m = 0; m < layers; ++m) {
-          const double depth = depth_of(d, m);
-          for (int a = -half; a <= half; ++a)
-            for (int b = -bmax; b <= bmax; ++b)
-              if (within_reach(depth, a, b)) ++slots;
-        }
+        for (int m = 0; m < layers; ++m) slots += reach.size(reach_sets(depth_of(d, m)));
       }
       return slots;
     });
     parallel_for(n, [&](std::size_t i) {
-      // 1. The stamp points within re and not behind a nearer contact's plane, with their mirrors
-      // (kept in the thread's scratch: only step 2 reads them).
+      // 1. The stamp points within re and not behind a nearer contact's plane, with the start of
+      // their mirror sums (kept in the thread's scratch: only step 2 reads them).
       const int first = out.offsets[i];
       int k = first;
+      constexpr int lanes = detail::kLanes;
       MirrorSums<D>& sums = mirror_sums<D>();
-      if (sums.mirror.size() < static_cast<std::size_t>(out.offsets[i + 1] - first))
-        sums.mirror.resize(static_cast<std::size_t>(out.offsets[i + 1] - first));
+      {
+        const int slots = out.offsets[i + 1] - first;
+        sums.resize(static_cast<std::size_t>(lanes * ((slots + lanes - 1) / lanes)));
+      }
       const auto& cs = contacts.of(i);
       // In an acute corner the mirror test does not apply: the fluid there is itself a thin wedge,
       // so the mirror images, even reflected through both walls, find little support and most of
@@ -636,39 +670,45 @@ class GStoP final : public WallModel<D> {
         const Vec<D> wall_point = positions[i] + d * nh;
         const Vec<D> g_apparent = model.gravity - walls.acceleration(cs[c].wall, wall_point);
         u_wall[c] = walls.velocity(cs[c].wall, wall_point);
-        const int bmax = (D == 3) ? half : 0;
-        for (int m = 0; m < layers; ++m)
-          for (int a = -half; a <= half; ++a)
-            for (int b = -bmax; b <= bmax; ++b) {
-              const double depth = depth_of(d, m);
-              // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): those are
-              // skipped before the point is formed. The kernel test below keeps only |off| < re;
-              // the 1e-9 margin only has to cover the rounding of off.
-              if (!within_reach(depth, a, b)) continue;
-              Vec<D> lateral = a * l0 * frame.col(1);
-              if constexpr (D == 3) lateral += b * l0 * frame.col(2);
-              const Vec<D> off = depth * nh + lateral;
-              const double w = kernel_weight(off.norm(), re);
-              if (w <= 0.0) continue;
-              bool covered = false;  // behind an earlier (nearer) contact's plane: already stamped there
-              for (int e = 0; e < c && !covered; ++e) covered = off.dot(cs[e].normal) > cs[e].distance;
-              if (covered) continue;
-              // Reflection through the wall plane (eq. 35); at a corner a mirror that lands behind
-              // another contact's plane is reflected through that one too.
-              Vec<D> mirror = off - 2.0 * (off.dot(nh) - d) * nh;
-              for (int e = 0; e < contacts.count[i]; ++e) {
-                if (e == c) continue;
-                const double behind = mirror.dot(cs[e].normal) - cs[e].distance;
-                if (behind > 0.0) mirror -= 2.0 * behind * cs[e].normal;
-              }
-              out.offset[k] = off;
-              sums.mirror[static_cast<std::size_t>(k - first)] = mirror;
-              out.weight[k] = w;
-              out.source[k] = -1;
-              out.pressure_offset[k] = rho * g_apparent.dot(off);
-              out.contact[k] = static_cast<std::int8_t>(c);
-              ++k;
+        for (int m = 0; m < layers; ++m) {
+          const double depth = depth_of(d, m);
+          // Most of a layered stamp lies beyond re (28 of 50 points a contact in 3D): only the
+          // pairs within reach are walked. The kernel test below keeps only |off| < re; the 1e-9
+          // margin only has to cover the rounding of off.
+          const int set = reach_sets(depth);
+          for (const auto& [a, b] : reach.pairs_of(set)) {
+            Vec<D> lateral = a * l0 * frame.col(1);
+            if constexpr (D == 3) lateral += b * l0 * frame.col(2);
+            const Vec<D> off = depth * nh + lateral;
+            const double w = kernel_weight(off.norm(), re);
+            if (w <= 0.0) continue;
+            bool covered = false;  // behind an earlier (nearer) contact's plane: already stamped there
+            for (int e = 0; e < c && !covered; ++e) covered = off.dot(cs[e].normal) > cs[e].distance;
+            if (covered) continue;
+            // Reflection through the wall plane (eq. 35); at a corner a mirror that lands behind
+            // another contact's plane is reflected through that one too.
+            Vec<D> mirror = off - 2.0 * (off.dot(nh) - d) * nh;
+            for (int e = 0; e < contacts.count[i]; ++e) {
+              if (e == c) continue;
+              const double behind = mirror.dot(cs[e].normal) - cs[e].distance;
+              if (behind > 0.0) mirror -= 2.0 * behind * cs[e].normal;
             }
+            out.offset[k] = off;
+            out.weight[k] = w;
+            out.source[k] = -1;
+            out.pressure_offset[k] = rho * g_apparent.dot(off);
+            out.contact[k] = static_cast<std::int8_t>(c);
+            // The mirror sums start from i itself (step 2 adds the neighbours).
+            const auto q = static_cast<std::size_t>(k - first);
+            const double wm = kernel_weight_squared(mirror.squaredNorm(), re2);
+            sums.support[q] = wm;
+            for (int ax = 0; ax < D; ++ax) {
+              sums.x[ax][q] = positions[i][ax] + mirror[ax];
+              sums.u[ax][q] = wm * velocities[i][ax];
+            }
+            ++k;
+          }
+        }
       }
       const int m = k - first;
       if (m == 0) {
@@ -681,24 +721,12 @@ class GStoP final : public WallModel<D> {
       // runs over the points, contiguous, so it vectorises (engine/kernel_sums.hpp: four points at
       // a time, in AVX2 registers where the CPU has them, the same bits either way). The count is
       // padded to a multiple of four with points far from everything, whose weights are zero.
-      constexpr int lanes = detail::kLanes;
       const int groups = (m + lanes - 1) / lanes;
-      sums.resize(static_cast<std::size_t>(lanes * groups));
       constexpr double kFar = 1e30;  // m: no particle lies within re of it
-      for (int p = 0; p < lanes * groups; ++p) {
+      for (int p = m; p < lanes * groups; ++p) {
         const auto q = static_cast<std::size_t>(p);
-        if (p < m) {
-          const Vec<D>& mirror = sums.mirror[q];
-          const double w = kernel_weight_squared(mirror.squaredNorm(), re2);
-          sums.support[q] = w;
-          for (int a = 0; a < D; ++a) {
-            sums.x[a][q] = positions[i][a] + mirror[a];
-            sums.u[a][q] = w * velocities[i][a];
-          }
-        } else {
-          sums.support[q] = 0.0;
-          for (int a = 0; a < D; ++a) sums.x[a][q] = kFar, sums.u[a][q] = 0.0;
-        }
+        sums.support[q] = 0.0;
+        for (int a = 0; a < D; ++a) sums.x[a][q] = kFar, sums.u[a][q] = 0.0;
       }
       detail::MirrorSumArgs args;
       args.positions = positions.data()->data();
@@ -744,7 +772,7 @@ class GStoP final : public WallModel<D> {
  private:
   static int layer_count(const Model<D>& m) { return static_cast<int>(std::ceil(m.re / m.l0 - 0.5)); }
   // Scratch of build (one thread calls it at a time): kept so that a step allocates nothing.
-  mutable std::vector<double> lateral2_;
+  mutable ReachSets reach_;
   static int lateral_reach(const Model<D>& m) { return static_cast<int>(std::floor(m.re / m.l0)); }
 };
 
