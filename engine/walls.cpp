@@ -643,7 +643,15 @@ class GStoP final : public WallModel<D> {
       }
       return slots;
     });
-    parallel_for(n, [&](std::size_t i) {
+    // The particles with slots, listed in order: the loop below runs over them alone. Over all
+    // particles, guided chunks split the work by index, and the near-wall particles (a third of the
+    // glass's) do not lie evenly along the Morton order: two threads ran the glass's wall terms
+    // 1.35x faster than one, against 1.6x for its operators.
+    near_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (out.count[i] > 0) near_.push_back(static_cast<int>(i));
+    parallel_for(near_.size(), [&](std::size_t slot) {
+      const auto i = static_cast<std::size_t>(near_[slot]);
       // 1. The stamp points within re and not behind a nearer contact's plane, with the start of
       // their mirror sums (kept in the thread's scratch: only step 2 reads them).
       const int first = out.offsets[i];
@@ -773,6 +781,7 @@ class GStoP final : public WallModel<D> {
   static int layer_count(const Model<D>& m) { return static_cast<int>(std::ceil(m.re / m.l0 - 0.5)); }
   // Scratch of build (one thread calls it at a time): kept so that a step allocates nothing.
   mutable ReachSets reach_;
+  mutable std::vector<int> near_;
   static int lateral_reach(const Model<D>& m) { return static_cast<int>(std::floor(m.re / m.l0)); }
 };
 
