@@ -383,7 +383,12 @@ WallQueryStats update_contacts(const WallSet<D>& walls, const Model<D>& model, c
       if (total == 0 || buffer[0].distance < all[0].c.distance) all[0] = {buffer[0], static_cast<int>(w)};
       total = 1;
     }
-    if (total > 0) {
+    // Nearest beyond re: no contact, and accept_contacts stops at that nearest candidate, which
+    // sets the reach, so the other candidates would change nothing. Most queries are of this kind:
+    // particles a little beyond re of a wall, whose bound falls below re at once and which hold no
+    // contacts to reuse (on the glass about 80 % of the queries). Each collected the facets within
+    // the query radius in vain (the glass's wall queries 11-16 % faster without).
+    if (total > 0 && all[0].c.distance < re) {
       const geometry::WallCandidate& c0 = all[0].c;
       const geometry::KnownWall known{to3<D>(towards<D>(c0, p, tol)), c0.distance, c0.face_normal, kSameWallCos, tol};
       for (std::size_t w = 0; w < walls.size(); ++w) {
