@@ -647,14 +647,11 @@ class GStoP final : public WallModel<D> {
         for (int m = 0; m < layers; ++m) slots += reach.size(reach_sets(depth_of(d, m)));
       }
       return slots;
-    });
-    // The particles with slots, listed in order: the loop below runs over them alone. Over all
+    }, &near_);
+    // The loop below runs over the particles with slots alone (near_, in order). Over all
     // particles, guided chunks split the work by index, and the near-wall particles (a third of the
     // glass's) do not lie evenly along the Morton order: two threads ran the glass's wall terms
     // 1.35x faster than one, against 1.6x for its operators.
-    near_.clear();
-    for (std::size_t i = 0; i < n; ++i)
-      if (out.count[i] > 0) near_.push_back(static_cast<int>(i));
     parallel_for(near_.size(), [&](std::size_t slot) {
       const auto i = static_cast<std::size_t>(near_[slot]);
       // 1. The stamp points within re and not behind a nearer contact's plane, with the start of

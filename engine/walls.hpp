@@ -213,16 +213,21 @@ struct VirtualPoints {
   int begin(std::size_t i) const { return offsets[i]; }
   int end(std::size_t i) const { return offsets[i] + count[i]; }
   // Reserves bound(i) slots for particle i (a wall model's upper bound) and sizes every field;
-  // the model then fills [offsets[i], offsets[i] + count[i]).
+  // the model then fills [offsets[i], offsets[i] + count[i]). listed, when given, gets the
+  // particles with at least one slot, in order (taken in the same serial pass as the offsets).
   template <class Bound>
-  void layout(std::size_t n, Bound&& bound) {
+  void layout(std::size_t n, Bound&& bound, std::vector<int>* listed = nullptr) {
     offsets.resize(n + 1);
     count.resize(n);
     // The bounds in parallel (G-StoP's walks its stamp's lattice indices: serial, it was a tenth
     // of the glass's wall terms), their running sum serially.
     parallel_for(n, [&](std::size_t i) { count[i] = bound(i); });
     offsets[0] = 0;
-    for (std::size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
+    if (listed) listed->clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      offsets[i + 1] = offsets[i] + count[i];
+      if (listed && count[i] > 0) listed->push_back(static_cast<int>(i));
+    }
     const std::size_t capacity = static_cast<std::size_t>(offsets[n]);
     for (auto* v : {&offset, &velocity}) v->resize(capacity);
     weight.resize(capacity);
