@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 using namespace slosh::engine;
@@ -213,6 +214,32 @@ TEMPLATE_TEST_CASE_SIG("layered stamp restores the full lattice density at every
     for (int k = c.points.begin(0); k < c.points.end(0); ++k) n_virtual += c.points.weight[k];
     INFO("d = " << d << " l0");
     CHECK(n_fluid + n_virtual == Approx(c.model.n0).epsilon(1e-12));
+  }
+}
+
+TEMPLATE_TEST_CASE_SIG("layered stamp: every lattice point within re, in the loop's order, whatever the distance", "[walls]", ((int D), D), 2,
+                       3) {
+  // GStoP::build walks only the lateral pairs a layer can reach (walls.cpp, ReachSets); the points
+  // must be those of the full loop over layers m, then a, then b, that lie within re. The
+  // distances include ones whose layers land just inside and just outside re for some pair.
+  for (double d : {0.1, 0.14, 0.3, 0.5, 0.77, 1.0, 1.3, 1.5, 1.9}) {
+    const FloorCase<D> c = floor_case<D>("layered", d);
+    REQUIRE(c.contacts.count[0] == 1);
+    const WallContact<D>& ct = c.contacts.of(0)[0];
+    const Mat<D> frame = stamp_frame<D>(ct.normal);
+    const double l0 = c.model.l0, re = c.model.re;
+    const int layers = static_cast<int>(std::ceil(re / l0 - 0.5)), half = static_cast<int>(std::floor(re / l0));
+    std::vector<Vec<D>> expected;
+    for (int m = 0; m < layers; ++m)
+      for (int a = -half; a <= half; ++a)
+        for (int b = (D == 3 ? -half : 0); b <= (D == 3 ? half : 0); ++b) {
+          Vec<D> off = (ct.distance + (0.5 + m) * l0) * ct.normal + a * l0 * frame.col(1);
+          if constexpr (D == 3) off += b * l0 * frame.col(2);
+          if (off.norm() < re) expected.push_back(off);
+        }
+    INFO("d = " << d << " l0");
+    REQUIRE(c.points.count[0] == static_cast<int>(expected.size()));
+    for (int k = 0; k < c.points.count[0]; ++k) CHECK((c.points.offset[c.points.begin(0) + k] - expected[k]).norm() < 1e-12 * l0);
   }
 }
 
@@ -467,7 +494,7 @@ TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to eve
   contacts.resize(pts.size());
   contacts.invalidate();
   update_contacts(walls, model, pts, contacts);
-  int two = 0, one = 0;
+  int two = 0, one = 0, beyond = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const auto expected = contacts_by_brute_force(mesh, pts[i], model.re);
     INFO("particle at " << pts[i].transpose() << ", |p| = " << pts[i].norm());
@@ -476,11 +503,24 @@ TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to eve
       CHECK(contacts.of(i)[k].distance == Approx(expected[k].distance).margin(1e-12));
       CHECK((contacts.of(i)[k].normal - expected[k].normal).norm() < 1e-9);
     }
+    // The nearest facet's distance is the clearance that bounds later moves; beyond re, with no
+    // contact, it is also the reach (update_contacts then skips the candidate search).
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& t : mesh.triangles)
+      nearest = std::min(nearest, (geo::closest_point_on_triangle(pts[i], mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) - pts[i]).norm());
+    if (nearest < model.list_radius) {
+      CHECK(contacts.clearance[i] == Approx(nearest).margin(1e-12));
+      if (expected.empty()) {
+        CHECK(contacts.reach[i] == Approx(nearest).margin(1e-12));
+        ++beyond;
+      }
+    }
     two += expected.size() == 2;
     one += expected.size() == 1;
   }
   CHECK(two > 50);  // particles in the gap see both shells
   CHECK(one > 50);
+  CHECK(beyond > 20);  // particles deeper than re inside the inner shell
 }
 
 // Reuse (model.wall_reuse_distance): a particle that has moved less than the reuse distance
