@@ -297,8 +297,8 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
       return;
     }
     // The 2D sample points x = r_i +- l0 e_a, all summed in one pass over the neighbours
-    // (engine/kernel_sums.hpp: four points at a time, the same bits as the scalar sum), then over
-    // the virtual points.
+    // (engine/kernel_sums.hpp: four points at a time, the same bits as the scalar sum), then one
+    // over the virtual points.
     const double re2 = re * re;
     constexpr int slots = detail::kLatticeSlots;
     constexpr double kFar = 1e30;  // m: the padding slots, beyond re of everything
@@ -325,17 +325,25 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
     sums.u = usum;
     sums.re2 = re2;
     detail::add_lattice_sums<D>(sums);
-    if (walls)
-      for (int k = walls->begin(i); k < walls->end(i); ++k) {
-        const Vec<D> r = pos[i] + walls->offset[k];
-        for (int p = 0; p < 2 * D; ++p) {
-          Vec<D> xp;
-          for (int c = 0; c < D; ++c) xp[c] = x[c][p];
-          const double w = kernel_weight_squared((r - xp).squaredNorm(), re2);
-          wsum[p] += w;
-          usum[p] += w * walls->velocity[k][p / 2];
-        }
+    if (walls && walls->count[i] > 0) {
+      // The virtual points through the same loop, as i's neighbours were: their positions
+      // r_i + (r_k - r_i) in the thread's scratch, their velocities where they are.
+      thread_local std::vector<double> at;
+      thread_local std::vector<int> order;
+      const int first = walls->begin(i), m = walls->count[i];
+      const auto points = static_cast<std::size_t>(m);
+      if (at.size() < D * points) at.resize(D * points);
+      while (order.size() < points) order.push_back(static_cast<int>(order.size()));
+      for (int q = 0; q < m; ++q) {
+        const Vec<D> r = pos[i] + walls->offset[static_cast<std::size_t>(first + q)];
+        for (int c = 0; c < D; ++c) at[D * static_cast<std::size_t>(q) + static_cast<std::size_t>(c)] = r[c];
       }
+      sums.positions = at.data();
+      sums.velocities = walls->velocity[static_cast<std::size_t>(first)].data();
+      sums.neighbours = order.data();
+      sums.count = m;
+      detail::add_lattice_sums<D>(sums);
+    }
     double div = 0.0;
     for (int a = 0; a < D; ++a) {
       const double plus = wsum[2 * a] > 0.0 ? usum[2 * a] / wsum[2 * a] : u[i][a];

@@ -243,6 +243,52 @@ TEMPLATE_TEST_CASE_SIG("layered stamp: every lattice point within re, in the loo
   }
 }
 
+TEMPLATE_TEST_CASE_SIG("the lattice divergence with virtual points gives the bits of its scalar sums", "[walls][operators]", ((int D), D), 2,
+                       3) {
+  // divergence() passes i's virtual points through the same four-point loop as its neighbours
+  // (engine/operators.hpp); each particle's value must be that of the plain loop: the Shepard sums
+  // at r_i +- l0 e_a over i, its neighbours in list order, then its virtual points in order.
+  FloorCase<D> c = floor_case<D>("layered", 0.7);
+  const std::size_t n = c.pts.size();
+  std::vector<Vec<D>> u(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < D; ++a) u[i][a] = std::sin(37.0 * c.pts[i][a] + a) + 0.3 * c.pts[i][(a + 1) % D] / c.model.l0;
+  make_wall_model<D>("gstop")->build(c.model, c.walls, c.pts, u, c.list, c.contacts, c.points);
+  int with_points = 0;
+  for (std::size_t i = 0; i < n; ++i) with_points += c.points.count[i] > 0 ? 1 : 0;
+  REQUIRE(with_points > 10);
+  std::vector<double> div;
+  divergence(c.model, Divergence::lattice, c.pts, c.list, &c.points, std::vector<Mat<D>>(n, Mat<D>::Identity()), u, div);
+  const double l0 = c.model.l0, re2 = c.model.re * c.model.re;
+  for (std::size_t i = 0; i < n; ++i) {
+    double expected = 0.0;
+    for (int a = 0; a < D; ++a) {
+      double side[2];
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        const Vec<D> xp = c.pts[i] + (sgn == 0 ? l0 : -l0) * Vec<D>::Unit(a);
+        double wsum = kernel_weight_squared((c.pts[i] - xp).squaredNorm(), re2);
+        double usum = wsum * u[i][a];
+        for (int s = c.list.begin(i); s < c.list.end(i); ++s) {
+          const auto j = static_cast<std::size_t>(c.list.index[static_cast<std::size_t>(s)]);
+          const double w = kernel_weight_squared((c.pts[j] - xp).squaredNorm(), re2);
+          wsum += w;
+          usum += w * u[j][a];
+        }
+        for (int k = c.points.begin(i); k < c.points.end(i); ++k) {
+          const Vec<D> r = c.pts[i] + c.points.offset[static_cast<std::size_t>(k)];
+          const double w = kernel_weight_squared((r - xp).squaredNorm(), re2);
+          wsum += w;
+          usum += w * c.points.velocity[static_cast<std::size_t>(k)][a];
+        }
+        side[sgn] = wsum > 0.0 ? usum / wsum : u[i][a];
+      }
+      expected += (side[0] - side[1]) / (2.0 * l0);
+    }
+    INFO("particle " << i << " with " << c.points.count[i] << " virtual points");
+    REQUIRE(div[i] == expected);
+  }
+}
+
 TEST_CASE("a particle in a box corner gets one contact per wall and no double-stamped point", "[walls]") {
   ModelOptions o;
   o.l0 = 0.01;
