@@ -655,7 +655,8 @@ class GStoP final : public WallModel<D> {
     parallel_for(near_.size(), [&](std::size_t slot) {
       const auto i = static_cast<std::size_t>(near_[slot]);
       // 1. The stamp points within re and not behind a nearer contact's plane, with the start of
-      // their mirror sums (kept in the thread's scratch: only step 2 reads them).
+      // their mirror sums (i's own term), written into the thread's scratch, which steps 2 and 3
+      // read.
       const int first = out.offsets[i];
       int k = first;
       constexpr int lanes = detail::kLanes;

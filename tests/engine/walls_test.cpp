@@ -555,9 +555,9 @@ TEST_CASE("contacts on a finely faceted thin shell equal the rule applied to eve
     for (const auto& t : mesh.triangles)
       nearest = std::min(nearest, (geo::closest_point_on_triangle(pts[i], mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]) - pts[i]).norm());
     if (nearest < model.list_radius) {
-      CHECK(contacts.clearance[i] == Approx(nearest).margin(1e-12));
+      CHECK(contacts.clearance[i] == Approx(nearest).epsilon(1e-12).margin(1e-15));
       if (expected.empty()) {
-        CHECK(contacts.reach[i] == Approx(nearest).margin(1e-12));
+        CHECK(contacts.reach[i] == Approx(nearest).epsilon(1e-12).margin(1e-15));
         ++beyond;
       }
     }
