@@ -565,8 +565,13 @@ struct ReachSets {
   std::vector<double> value;            // m^2, the distinct (a^2 + b^2) l0^2, ascending
   std::vector<int> start;               // set k is pairs[start[k], start[k + 1])
   std::vector<std::array<int, 2>> pairs;
+  std::array<double, 3> built_for{-1.0, -1.0, -1.0};  // (half, half_b, l0) of the sets held
 
+  // The sets depend on the model alone: a build for the same model keeps them.
   void build(int half, int half_b, double l0) {
+    const std::array<double, 3> key{static_cast<double>(half), static_cast<double>(half_b), l0};
+    if (key == built_for) return;
+    built_for = key;
     auto lateral2 = [&](int a, int b) { return (a * a + b * b) * l0 * l0; };  // the expression the reach test always used
     value.clear();
     for (int a = -half; a <= half; ++a)
