@@ -76,6 +76,25 @@ double baseline_seconds(const std::string& key, F&& f) {
   return s;
 }
 
+// The 1-thread baseline of a thread-count variant past the first (0 for the first, which has no
+// ratio counter), measured once per key at kThreadCounts[0] threads.
+template <class F>
+double one_thread_baseline(int threads, const std::string& key, F&& f) {
+  if (threads == kThreadCounts[0]) return 0.0;
+  ThreadScope one(kThreadCounts[0]);
+  return baseline_seconds(key, f);
+}
+
+// The benchmark's own loop: f once per iteration at `threads` threads; returns the mean wall time
+// (s) of a call, the other side of the ratio counters.
+template <class F>
+double timed_per_call(benchmark::State& state, int threads, F&& f) {
+  ThreadScope scope(threads);
+  Stopwatch watch;
+  for (auto _ : state) f();
+  return watch.seconds() / static_cast<double>(state.iterations());
+}
+
 // Particle counts by their short names (10k, 100k, 1M) for the benchmark names.
 std::string size_name(std::size_t particles);
 

@@ -31,19 +31,12 @@ template <int D>
 void cell_grid_build(benchmark::State& state, std::size_t particles, int threads) {
   const WaterBlock<D>& b = water_block<D>(particles, Stage::positions);
   CellGrid<D> grid = b.grid;  // set up; rebuilt below
-  auto build = [&] { grid.build(b.position); };
-  double one_thread = 0.0;
-  if (threads != kThreadCounts[0]) {
-    ThreadScope one(kThreadCounts[0]);
-    one_thread = baseline_seconds("cell_grid_build/" + std::to_string(D) + "d/" + std::to_string(particles), build);
-  }
-  ThreadScope scope(threads);
-  Stopwatch watch;
-  for (auto _ : state) {
-    build();
+  auto build = [&] {
+    grid.build(b.position);
     benchmark::DoNotOptimize(grid.sorted.data());
-  }
-  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  };
+  const double one_thread = one_thread_baseline(threads, "cell_grid_build/" + std::to_string(D) + "d/" + std::to_string(particles), build);
+  const double per_call = timed_per_call(state, threads, build);
   if (grid.sorted != b.grid.sorted) fail(state, "the rebuilt cell list differs from the fixture's");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
@@ -58,11 +51,8 @@ void neighbour_list(benchmark::State& state, std::size_t particles, int threads,
   NeighbourList list;
   auto build = [&] { engine::build_neighbour_list(b.grid, b.position, radius, list); };
   build();  // sizes the list once, outside the timed loop
-  double one_thread = 0.0, brute = 0.0, cell_total = 0.0;
-  if (threads != kThreadCounts[0]) {
-    ThreadScope one(kThreadCounts[0]);
-    one_thread = baseline_seconds("neighbour_list/" + std::to_string(D) + "d/" + std::to_string(particles), build);
-  }
+  double brute = 0.0, cell_total = 0.0;
+  const double one_thread = one_thread_baseline(threads, "neighbour_list/" + std::to_string(D) + "d/" + std::to_string(particles), build);
   const std::string key = "brute_force/" + std::to_string(D) + "d/" + std::to_string(particles);
   if (with_brute_force && remembered_seconds(key) < 0.0) {
     // Both sides single-threaded: the brute force is serial. The cell side includes the grid build.
@@ -89,13 +79,10 @@ void neighbour_list(benchmark::State& state, std::size_t particles, int threads,
     brute = remembered_seconds(key);
     cell_total = remembered_seconds(key + "/cells");
   }
-  ThreadScope scope(threads);
-  Stopwatch watch;
-  for (auto _ : state) {
+  const double per_call = timed_per_call(state, threads, [&] {
     build();
     benchmark::DoNotOptimize(list.index.data());
-  }
-  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  });
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
   state.counters["pairs_per_particle"] = static_cast<double>(list.index.size()) / static_cast<double>(b.position.size());

@@ -40,19 +40,13 @@ void operator_pass(benchmark::State& state, Operator op, std::size_t particles, 
       case Operator::laplacian: engine::laplacian(m, b.position, b.list, walls, no_L, no_C, b.pressure, scalar); break;
     }
   };
-  double one_thread = 0.0;
-  if (threads != kThreadCounts[0]) {
-    ThreadScope one(kThreadCounts[0]);
-    one_thread = baseline_seconds(std::string(operator_name(op)) + "/" + std::to_string(D) + "d/" + std::to_string(particles), pass);
-  }
-  ThreadScope scope(threads);
-  Stopwatch watch;
-  for (auto _ : state) {
+  const double one_thread =
+      one_thread_baseline(threads, std::string(operator_name(op)) + "/" + std::to_string(D) + "d/" + std::to_string(particles), pass);
+  const double per_call = timed_per_call(state, threads, [&] {
     pass();
     benchmark::DoNotOptimize(scalar.data());
     benchmark::DoNotOptimize(vector.data());
-  }
-  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  });
   // Each result is a physical statement about the hydrostatic column: the interior number density
   // is n0 within the jitter, and the gradient's vertical part is -rho g on average.
   bool finite = true;

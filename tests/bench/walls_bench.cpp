@@ -108,7 +108,7 @@ void wall_pass(benchmark::State& state, bool filter, int threads) {
   };
   engine::WallQueryStats stats = pass();
   const std::size_t contacts_all = total_contacts(contacts);
-  double no_filter = 0.0, one_thread = 0.0;
+  double no_filter = 0.0;
   if (filter) {
     ThreadScope same(threads);
     engine::WallContacts<3> c = contacts;
@@ -117,17 +117,11 @@ void wall_pass(benchmark::State& state, bool filter, int threads) {
       engine::update_contacts(glass.walls, glass.model, pos, c);
     });
   }
-  if (threads != kThreadCounts[0]) {
-    ThreadScope one(kThreadCounts[0]);
-    one_thread = baseline_seconds(std::string("wall_pass/") + (filter ? "filter" : "no_filter") + "/1", pass);
-  }
-  ThreadScope scope(threads);
-  Stopwatch watch;
-  for (auto _ : state) {
+  const double one_thread = one_thread_baseline(threads, std::string("wall_pass/") + (filter ? "filter" : "no_filter") + "/1", pass);
+  const double per_call = timed_per_call(state, threads, [&] {
     stats = pass();
     benchmark::DoNotOptimize(contacts.count.data());
-  }
-  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  });
   if (total_contacts(contacts) != contacts_all) fail(state, "the filter changed the contacts found");
   if (contacts_all == 0) fail(state, "no particle touches the glass");
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pos.size()));  // particles per second
@@ -174,18 +168,11 @@ void gstop_build(benchmark::State& state, int threads) {
     near += contacts.count[i] > 0 ? 1 : 0;
   }
   if (virtual_points == 0) fail(state, "G-StoP placed no virtual point on the glass");
-  double one_thread = 0.0;
-  if (threads != kThreadCounts[0]) {
-    ThreadScope one(kThreadCounts[0]);
-    one_thread = baseline_seconds("gstop_build/1", build);
-  }
-  ThreadScope scope(threads);
-  Stopwatch watch;
-  for (auto _ : state) {
+  const double one_thread = one_thread_baseline(threads, "gstop_build/1", build);
+  const double per_call = timed_per_call(state, threads, [&] {
     build();
     benchmark::DoNotOptimize(points.weight.data());
-  }
-  const double per_call = watch.seconds() / static_cast<double>(state.iterations());
+  });
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * near));  // near-wall particles per second
   state.counters["particles"] = static_cast<double>(pos.size());
   state.counters["near_wall"] = static_cast<double>(near);
