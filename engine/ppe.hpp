@@ -48,6 +48,8 @@ class PressureSolver {
   // The last assembled system, for tests.
   const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
   const Eigen::VectorXd& rhs() const { return b_; }
+  // The particle of each row of matrix() (the unknowns, in particle order).
+  const std::vector<int>& unknown_particles() const { return particle_of_; }
 
  private:
   Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
