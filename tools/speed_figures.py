@@ -4,8 +4,8 @@
   per-step   2D hydrostatic tank (scenarios/hydrostatic-90-2d.toml) at l0 = 2.5 mm (38,400 particles),
              a fixed number of steps, at 1 and 2 threads: microseconds per particle-step (median of
              --repeat runs, the two thread counts alternating so both see the same machine), the
-             2-thread speed-up as the ratio of the medians and as the median of each round's own
-             ratio, and the phase split of the 2-thread run.
+             2-thread speed-up as the ratio of the medians, as the median of each round's own
+             ratio and as the ratio of the fastest runs, and the phase split of the 2-thread run.
              --pinned N adds one-thread runs held on each of CPUs 0..N-1 (taskset), in the same
              rounds: the cores of a shared or virtual machine need not run at one speed.
              --baseline PATH runs another slosh binary (the code before a change) in the same
@@ -130,6 +130,8 @@ def main():
         fig["per_step"] = {"particles": last[2]["particles"], "steps": last[2]["steps"], "us_1_thread": us[1], "us_2_threads": us[2],
                            "median_us_1_thread": med[1], "median_us_2_threads": med[2], "speedup": med[1] / med[2],
                            "round_speedups": round_ratios, "median_round_speedup": statistics.median(round_ratios),
+                           "fastest_us_1_thread": min(us[1]), "fastest_us_2_threads": min(us[2]),
+                           "fastest_speedup": min(us[1]) / min(us[2]),
                            "ppe_iterations_mean": last[2]["ppe_iterations_mean"], "split_2_threads": split(last[2])}
         md += ["## 2D tank, l0 = 2.5 mm", "",
                f"{last[2]['particles']} particles, {last[2]['steps']} steps, {args.repeat} runs per thread count.", "",
@@ -137,8 +139,13 @@ def main():
                f"| 1 | {med[1]:.3f} | {', '.join(f'{x:.3f}' for x in us[1])} |",
                f"| 2 | {med[2]:.3f} | {', '.join(f'{x:.3f}' for x in us[2])} |", "",
                f"Two threads against one: {med[1] / med[2]:.2f}x (ratio of the medians); each round's own ratio: "
-               f"{', '.join(f'{x:.2f}' for x in round_ratios)}, median {statistics.median(round_ratios):.2f}x. "
-               f"PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", ""]
+               f"{', '.join(f'{x:.2f}' for x in round_ratios)}, median {statistics.median(round_ratios):.2f}x; "
+               f"the fastest runs' ratio {min(us[1]) / min(us[2]):.2f}x ({min(us[1]):.3f} against {min(us[2]):.3f} us). "
+               f"PPE iterations (mean): {last[2]['ppe_iterations_mean']:.1f}.", "",
+               # Load from other processes only ever slows a run, and it slows the 2-thread runs most
+               # (they need both cores at every barrier), so the fastest run of each count is the
+               # least disturbed one: the medians give the host as it was, the minima the code.
+               "The fastest run of each thread count is the one the host disturbed least; the medians are the host as it was.", ""]
         if args.baseline:
             bmed = {t: statistics.median(v) for t, v in base.items()}
             fig["per_step"]["baseline"] = {"binary": args.baseline, "us_1_thread": base[1], "us_2_threads": base[2],
