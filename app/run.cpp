@@ -127,6 +127,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       const scene::WallMesh& mesh = meshes[static_cast<std::size_t>(w)];
       auto quad = std::make_shared<engine::WallQuadrature<D>>(
           engine::make_wall_quadrature<D>(mesh.vertices, mesh.faces, engine::kForceQuadratureSpacing * l0));
+      engine::limit_to_open_side<D>(*quad, setup.walls.index(static_cast<std::size_t>(w)), re);
       auto grid = std::make_shared<engine::CellGrid<D>>();
       for (const char* c : D == 2 ? std::vector<const char*>{"fx", "fy", "mz"} : std::vector<const char*>{"fx", "fy", "fz", "mx", "my", "mz"})
         ps.columns.push_back(pd.name + "." + c);

@@ -87,6 +87,27 @@ WallQuadrature<D> make_wall_quadrature(const std::vector<double>& vertices, cons
 }
 
 template <int D>
+void limit_to_open_side(WallQuadrature<D>& q, const geometry::WallIndex& wall, double reach) {
+  // The segment starts this far (a fraction of reach) off the point's own facet, so that it does not
+  // report the facet it starts on; a surface nearer than that would be a solid thinner than a
+  // micrometre at l0 = 1 cm.
+  constexpr double kStartOffset = 1e-6;
+  q.open_depth.resize(q.point.size());
+  parallel_for(q.point.size(), [&](std::size_t k) {
+    const Eigen::Vector3d p = to3<D>(q.point[k]), n = to3<D>(q.normal[k]);
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3d dir = side == 0 ? n : Eigen::Vector3d(-n);
+      const Eigen::Vector3d from = p + kStartOffset * reach * dir, to = p + reach * dir;
+      double t = 0.0;
+      Eigen::Vector3d normal;
+      q.open_depth[k][static_cast<std::size_t>(side)] =
+          wall.first_crossing(from, to, t, normal) ? kStartOffset * reach + t * (1.0 - kStartOffset) * reach
+                                                   : std::numeric_limits<double>::infinity();
+    }
+  });
+}
+
+template <int D>
 WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const WallQuadrature<D>& quad,
                    const RigidState& pose, const Eigen::Vector3d& centre, CellGrid<D>& grid) {
   WallLoad load;
@@ -110,6 +131,9 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
     const Vec<D> nq = from3<D>(Eigen::Vector3d(pose.R * to3<D>(quad.normal[k])));
     const Vec<D> g_apparent = model.gravity - from3<D>(pose.acceleration(qw));
     double wsum[2] = {0, 0}, psum[2] = {0, 0};  // [0]: the + side (along nq), [1]: the - side
+    constexpr double kOpen = std::numeric_limits<double>::infinity();
+    const double open[2] = {quad.open_depth.empty() ? kOpen : quad.open_depth[k][0],
+                            quad.open_depth.empty() ? kOpen : quad.open_depth[k][1]};
     for (int ax = 0; ax < D; ++ax) {
       const int raw = static_cast<int>(std::floor((q[ax] - grid.origin[ax]) / grid.cell));
       if (raw < -1 || raw > grid.dims[ax]) return a;  // no particle within re
@@ -123,7 +147,9 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
         if (d.squaredNorm() > surely_beyond2) continue;
         const double w = kernel_weight(d.norm(), re);
         if (w <= 0.0) continue;
-        const int side = d.dot(nq) >= 0.0 ? 0 : 1;
+        const double along = d.dot(nq);
+        const int side = along >= 0.0 ? 0 : 1;
+        if (std::abs(along) >= open[side]) continue;  // beyond the solid: another face's fluid
         wsum[side] += w;
         psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
       }
@@ -146,6 +172,8 @@ template double wave_elevation<2>(const ParticleSet<2>&, const Model<2>&, const 
 template double wave_elevation<3>(const ParticleSet<3>&, const Model<3>&, const Vec<3>&, const Vec<3>&, std::vector<double>&);
 template WallQuadrature<2> make_wall_quadrature<2>(const std::vector<double>&, const std::vector<int>&, double);
 template WallQuadrature<3> make_wall_quadrature<3>(const std::vector<double>&, const std::vector<int>&, double);
+template void limit_to_open_side<2>(WallQuadrature<2>&, const geometry::WallIndex&, double);
+template void limit_to_open_side<3>(WallQuadrature<3>&, const geometry::WallIndex&, double);
 template WallLoad wall_load<2>(const ParticleSet<2>&, const Model<2>&, const WallQuadrature<2>&, const RigidState&, const Eigen::Vector3d&, CellGrid<2>&);
 template WallLoad wall_load<3>(const ParticleSet<3>&, const Model<3>&, const WallQuadrature<3>&, const RigidState&, const Eigen::Vector3d&, CellGrid<3>&);
 

@@ -105,3 +105,50 @@ max = [0.3, 0.2, 0.4]
   CHECK(load.force[D - 1] == Approx(-weight).epsilon(1e-9));
   for (int a = 0; a < D - 1; ++a) CHECK(std::abs(load.force[a]) < 1e-9 * weight);
 }
+
+TEST_CASE("a solid wall thinner than re carries the load of the fluid on its wet side only", "[probes]") {
+  // A U-shaped solid vessel whose walls (15 mm) are thinner than re (21 mm at l0 = 1 cm), holding
+  // hydrostatic water in its cavity. Every outer face lies within re of the water through the
+  // solid; read from there, the water would push on the dry faces too and the vessel would carry
+  // about twice the weight (the wine glass did: 1.20 N for 0.59 N of wine).
+  const std::string text = R"(format = 1
+name = "thin-vessel"
+dimension = 2
+[simulation]
+l0 = 0.01
+end_time = 0.1
+[fluid.region]
+kind = "vessel"
+wall = "cup"
+fill_height = 0.165
+[[walls]]
+name = "cup"
+shape = "polygon"
+vertices = [[0.0, 0.0], [0.3, 0.0], [0.3, 0.3], [0.285, 0.3], [0.285, 0.015], [0.015, 0.015], [0.015, 0.3], [0.0, 0.3]]
+[[walls]]
+name = "room"
+shape = "box"
+min = [-0.1, -0.1]
+max = [0.4, 0.5]
+)";
+  const scene::Scene sc = scene::load_scene(test::write_temp("thin.toml", text));
+  scene::Setup<2> s = scene::build_setup<2>(sc);
+  REQUIRE(s.particles.size() > 100);
+  const scene::WallMesh& m = s.meshes[0];
+  auto quad = engine::make_wall_quadrature<2>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
+  engine::CellGrid<2> grid;
+  // The initial pressure is rho g (H - y), H the seeded surface, so the wet faces carry rho g (H -
+  // floor) over the cavity's 0.27 m floor, and the walls' sideways loads cancel. (Not the particles'
+  // weight: the cavity does not start on the seeding lattice, which holds 3 % more particles.)
+  const double floor = 0.015, width = 0.27;
+  const double wet_load = 1000.0 * 9.81 * (s.free_surface_level - floor) * width;
+  // Without the limit: the case does put the dry faces within re of the water.
+  const engine::WallLoad through = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  INFO("read through the solid: " << through.force.transpose() << ", wet faces " << wet_load);
+  CHECK(-through.force.y() > 1.5 * wet_load);
+  engine::limit_to_open_side<2>(quad, s.walls.index(0), s.model.re);
+  const engine::WallLoad load = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  INFO("wet side only: " << load.force.transpose());
+  CHECK(load.force.y() == Approx(-wet_load).epsilon(1e-9));
+  CHECK(std::abs(load.force.x()) < 1e-9 * wet_load);
+}
