@@ -43,6 +43,24 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     if (b.is_empty()) throw InputError("fluid.region kind = \"tank\" needs at least one wall");
     lo = from3<D>(b.min);
     hi = from3<D>(b.max);
+    // A closed tank filled to its lid has no free surface: the pressure is then fixed nowhere, the
+    // solve has no unique answer, and the run blows up within a few steps.
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (!walls.is_closed(w)) continue;
+      const geometry::Aabb body = walls.index(w).bounds();
+      double top = -1e300;
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d c((corner & 1) ? body.max.x() : body.min.x(), (corner & 2) ? body.max.y() : body.min.y(),
+                                (corner & 4) ? body.max.z() : body.min.z());
+        top = std::max(top, up.dot(from3<D>(walls.state(w).to_world(c))));
+      }
+      const double lowest = std::min(region.level_at(lo[0]), region.level_at(hi[0]));
+      if (lowest >= top)
+        throw InputError(fmt::format("fluid.region.fill_height = {:.4g} m reaches the top of the tank '{}' ({:.4g} m): a closed tank "
+                                     "filled to its lid has no free surface, so its pressure is undetermined; fill below {:.4g} m",
+                                     region.fill_height, walls.name(w), top, top));
+      break;  // the first closed wall is the tank
+    }
   }
   // The conventional cell of the packing and its points (fractions of the cell): one point in an
   // l0 cube for the simple-cubic lattice; two in an a x a sqrt(3) rectangle (hexagonal, a =

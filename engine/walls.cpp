@@ -166,11 +166,13 @@ bool WallSet<D>::is_inside_tank(const Vec<D>& p) const {
   bool any_closed = false;
   for (const Wall& w : walls_) {
     if (!w.is_closed) continue;
-    any_closed = true;
     const Eigen::Vector3d q = w.motion ? w.state.to_body(to3<D>(p)) : to3<D>(p);
-    if (w.index->contains(q)) return true;
+    const bool inside = w.index->contains(q);
+    if (!any_closed && !inside) return false;  // outside the tank
+    if (any_closed && inside) return false;    // inside a solid body within it
+    any_closed = true;
   }
-  return !any_closed;
+  return true;
 }
 
 template <int D>

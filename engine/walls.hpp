@@ -68,7 +68,9 @@ class WallSet {
   Vec<D> acceleration(std::size_t w, const Vec<D>& x) const;
   // World bounds of every wall at the current pose.
   geometry::Aabb bounds() const;
-  // True when p lies inside at least one closed wall (the tank), or when no wall is closed.
+  // True when p lies inside the first closed wall (the tank) and inside no later closed wall (a
+  // solid body standing in the tank: an obstacle, a column), or when no wall is closed. The
+  // scene's order says which is the tank (README.md, [[walls]]).
   bool is_inside_tank(const Vec<D>& p) const;
 
  private:

@@ -374,6 +374,11 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         }
       }
       w.finish();
+      // Probes and the vessel region name walls, so a name must say which one.
+      for (const WallSpec& other : scene.walls)
+        if (other.name == spec.name)
+          throw InputError(fmt::format("{}: walls.{}.name = \"{}\" is taken by an earlier wall ({}); give each wall its own name",
+                                       spec.where, k, spec.name, other.where));
       scene.walls.push_back(std::move(spec));
       ++k;
     }

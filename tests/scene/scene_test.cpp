@@ -129,11 +129,40 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
     const scene::Scene s = scene::load_scene(test::write_temp("outside.toml", text));
     CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("reaches outside the tank"));
   }
+  SECTION("a closed tank filled to its lid (no free surface)") {
+    for (const char* fill : {"fill_height = 0.4", "fill_height = 1.4"}) {
+      const std::string text = replaced(kValid, "fill_height = 0.2", fill);
+      const scene::Scene s = scene::load_scene(test::write_temp("lid.toml", text));
+      CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("lid.toml") && Catch::Contains("fluid.region.fill_height") &&
+                                                      Catch::Contains("top of the tank 'tank'"));
+    }
+    // Just below the lid there is a free surface: the scene builds.
+    const scene::Scene s = scene::load_scene(test::write_temp("lid.toml", replaced(kValid, "fill_height = 0.2", "fill_height = 0.39")));
+    CHECK(scene::build_setup<2>(s).particles.size() > 0);
+  }
+  SECTION("two walls of one name") {
+    const std::string text = replaced(kValid, "[[probes]]", "[[walls]]\nname = \"tank\"\nshape = \"box\"\nmin = [0.1, 0.1]\nmax = [0.2, 0.15]\n[[probes]]");
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("names.toml", text)),
+                      Catch::Contains("names.toml:16") && Catch::Contains("walls.1.name = \"tank\" is taken") && Catch::Contains("names.toml:11"));
+  }
   SECTION("fill below the floor") {
     const std::string text = replaced(kValid, "fill_height = 0.2", "fill_height = -0.1");
     const scene::Scene s = scene::load_scene(test::write_temp("below.toml", text));
     CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("holds no particle"));
   }
+}
+
+TEST_CASE("a closed wall after the tank is a solid body in it: no fluid is seeded inside", "[scene]") {
+  // The first closed wall is the tank (README.md, [[walls]]); a box standing in the water is an
+  // obstacle, so its 5 x 5 cells of the lattice stay empty and the rest of the fill is as before.
+  const scene::Scene plain = scene::load_scene(test::write_temp("plain.toml", kValid));
+  const std::size_t full = scene::build_setup<2>(plain).particles.size();
+  const std::string text = replaced(kValid, "[[probes]]", "[[walls]]\nname = \"block\"\nshape = \"box\"\nmin = [0.1, 0.04]\nmax = [0.2, 0.14]\n[[probes]]");
+  const scene::Setup<2> s = scene::build_setup<2>(scene::load_scene(test::write_temp("block.toml", text)));
+  std::size_t inside = 0;
+  for (const auto& p : s.particles.position) inside += (p.x() > 0.1 && p.x() < 0.2 && p.y() > 0.04 && p.y() < 0.14) ? 1 : 0;
+  CHECK(inside == 0);
+  CHECK(s.particles.size() == full - 25);
 }
 
 TEST_CASE("seeding fills a sloped tank to its volume: the 30- and 45-degree tanks' particles cover their water", "[scene]") {
