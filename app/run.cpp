@@ -239,7 +239,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     fallbacks_max = std::max(fallbacks_max, r.gradient_fallbacks);
     rebuilds += r.list_rebuilt ? 1 : 0;
     ppe_retries += r.ppe.retried ? 1 : 0;
-    if (r.lost > 0 || r.nonfinite > 0) {
+    if (r.lost > 0 || r.nonfinite > 0 || r.collapsed) {
       lost = r.lost;
       nonfinite = r.nonfinite;
       stop_reason = r.problem;

@@ -150,6 +150,14 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::end_time; }
   report.dt = dt;
+  if (report.bound != DtBound::end_time && !(dt >= kCollapsedDtRatio * model_.dt_max)) {
+    report.collapsed = true;
+    report.problem = fmt::format("the time step fell to {:.3g} s ({:.1e} of dt_max = {:.3g} s) in step {} (t = {:.6f} s): the fastest "
+                                 "particle moves at {:.3g} m/s. The state has blown up; look for fluid seeded where it cannot be (a tank "
+                                 "filled to its lid, fluid inside a solid wall) or for a motion the tank cannot follow",
+                                 dt, dt / model_.dt_max, model_.dt_max, steps_ + 1, time_, vmax);
+    return report;
+  }
 
   // 2. Neighbours at r^n (every few steps after sorting the particles along the curve); wall
   // contacts at r^n come from the end of the previous step.

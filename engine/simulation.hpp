@@ -31,6 +31,13 @@ struct PhaseTimes {  // s, accumulated over the run
 
 enum class DtBound { courant, maximum, viscous, end_time };
 
+// A time step below this fraction of dt_max means the fastest particle moves 10^4 times faster
+// than the speed dt_max is set from (sqrt(2 g H), or the scene's own dt_max): no flow a tank holds,
+// but a blown-up state (a tank filled to its lid, fluid seeded inside a solid). Such a run would
+// crawl on with ever smaller steps and never reach its end time; it is stopped instead (the
+// runner exits 3 with its output readable up to there).
+inline constexpr double kCollapsedDtRatio = 1e-4;
+
 struct StepReport {
   double dt = 0;
   DtBound bound = DtBound::maximum;
@@ -41,7 +48,8 @@ struct StepReport {
   GuardStats guard;
   std::size_t lost = 0;       // particles that left the domain this step
   std::size_t nonfinite = 0;  // particles whose state became NaN or infinite this step
-  std::string problem;        // first bad particle, when lost > 0
+  std::string problem;        // first bad particle, when lost > 0; or why the time step collapsed
+  bool collapsed = false;     // dt fell below kCollapsedDtRatio of dt_max (not for the end time)
   bool list_rebuilt = false;  // the Verlet bound forced a second neighbour build in the step
 };
 

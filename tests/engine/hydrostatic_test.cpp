@@ -186,3 +186,27 @@ TEST_CASE("the reference ramp keeps the first step from squeezing the square see
   CHECK(ramped < kFirstStepPeak);
   CHECK(squeezed > kFirstStepPeak);  // the case the ramp is for: the default start does squeeze
 }
+
+TEST_CASE("a time step that collapses stops the run instead of crawling on", "[engine]") {
+  // One particle at 10^6 m/s asks for dt = C l0 / 10^6 = 2e-9 s, 5e-6 of dt_max: a blown-up state
+  // (a tank filled to its lid, fluid seeded in a solid), not a flow. The step is refused with the
+  // reason and the state is left as it was, for the runner to write out.
+  const scene::Scene sc = scene::load_scene(test::write_temp("collapse.toml", small_tank()));
+  scene::Setup<2> setup = scene::build_setup<2>(sc);
+  setup.particles.velocity[7] = engine::Vec<2>(1e6, 0.0);
+  const engine::Vec<2> before = setup.particles.position[7];
+  engine::Simulation<2> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles));
+  const engine::StepReport rep = sim.step(1e300);
+  CHECK(rep.collapsed);
+  CHECK_THAT(rep.problem, Catch::Contains("the time step fell to") && Catch::Contains("1e+06 m/s"));
+  CHECK(sim.steps() == 0);
+  CHECK(sim.time() == 0.0);
+  CHECK(sim.particles().position[7] == before);
+  // At the speed bound's edge (dt just above kCollapsedDtRatio of dt_max) the step is taken.
+  scene::Setup<2> fast = scene::build_setup<2>(sc);
+  const double v = 0.5 * fast.model.options.courant * fast.model.l0 / (engine::kCollapsedDtRatio * fast.model.dt_max);
+  fast.particles.velocity[7] = engine::Vec<2>(v, 0.0);
+  engine::Simulation<2> ok(std::move(fast.model), std::move(fast.walls), std::move(fast.particles));
+  CHECK_FALSE(ok.step(1e300).collapsed);
+  CHECK(ok.steps() == 1);
+}
