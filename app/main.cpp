@@ -1,6 +1,7 @@
 // slosh: sloshing and tank-flow analysis with the enhanced PNU-MPS method and G-StoP walls.
 #include "app/check_mesh.hpp"
 #include "app/render.hpp"
+#include "app/cli_checks.hpp"
 #include "app/run.hpp"
 #include "render/commands.hpp"
 #include "core/error.hpp"
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   run->add_option("SCENE", scene_path, "Scene file (TOML)")->required();
   run->add_option("--out,-o", out_dir, "Run folder (default: runs/<scene name>)");
   run->add_option("--set,-s", overrides, "Override a scene value, KEY=VALUE in TOML syntax (repeatable), e.g. --set simulation.l0=0.005");
-  run->add_option("--threads,-j", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::PositiveNumber);
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(slosh::app::positive());
   run->add_flag("--quiet,-q", quiet, "No progress line");
   bool render_frames = false;
   run->add_flag("--render", render_frames, "Also render each frame to RUN/render/frame-NNNNNN.png (the scene's [render] settings)");
@@ -34,8 +35,8 @@ int main(int argc, char** argv) {
   CLI::App* cm = app.add_subcommand("check-mesh", "Check a CAD tank mesh: topology, orientation, volume, units, fill, hard spots at l0. "
                                                   "Exit 0 usable, 1 usable with warnings, 2 not usable");
   cm->add_option("FILE", check.file, "Mesh file (any format assimp reads: STL, OBJ, PLY, OFF, glTF, ...)")->required();
-  cm->add_option("--l0", check.options.l0, "Particle spacing (m) for the hard-spot checks and the particle count")->check(CLI::PositiveNumber);
-  cm->add_option("--scale", check.scale, "Multiply coordinates by this (0.001 for millimetres)")->check(CLI::PositiveNumber);
+  cm->add_option("--l0", check.options.l0, "Particle spacing (m) for the hard-spot checks and the particle count")->check(slosh::app::positive());
+  cm->add_option("--scale", check.scale, "Multiply coordinates by this (0.001 for millimetres)")->check(slosh::app::positive());
   auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(CLI::Range(0.0, 1.0));
   cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
   cm->add_flag("--json", check.json, "Machine-readable report");
@@ -45,7 +46,14 @@ int main(int argc, char** argv) {
 
   const auto render_commands = slosh::app::add_render_commands(app);
 
-  CLI11_PARSE(app, argc, argv);
+  // A command line CLI11 cannot take is bad input like a bad scene: exit 2 (README.md), not
+  // CLI11's own codes (105 and up); --help and --version still exit 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int status = app.exit(e);
+    return status == static_cast<int>(CLI::ExitCodes::Success) ? 0 : 2;
+  }
   try {
     if (const int status = render_commands(); status >= 0) return status;
     if (cm->parsed()) {

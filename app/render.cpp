@@ -1,5 +1,6 @@
 #include "app/render.hpp"
 
+#include "app/cli_checks.hpp"
 #include "render/commands.hpp"
 
 #include <memory>
@@ -22,7 +23,7 @@ std::function<int()> add_render_commands(CLI::App& app) {
   r->add_option("RUN", s->cmd.run_dir, "Run folder (written by slosh run; may still be running)")->required();
   r->add_option("--out,-o", s->cmd.out_dir, "Output folder (default RUN/render, or RUN/compare with --footage)");
   r->add_option("--times", s->cmd.times, "Only the frames nearest these times (s), e.g. --times 0.73,0.94")->delimiter(',');
-  r->add_option("--every", s->cmd.every, "Every Nth frame")->check(CLI::PositiveNumber);
+  r->add_option("--every", s->cmd.every, "Every Nth frame")->check(slosh::app::positive());
   r->add_option("--mode", s->mode, "spheres (shaded particles) or surface (smoothed liquid surface)");
   r->add_option("--field", s->field, "Particle colour: pressure, speed, free_surface or none");
   r->add_option("--range", s->range, "Colour range MIN,MAX in the field's unit (default: 0.5 % .. 99.5 % quantiles of the frames)")
@@ -39,7 +40,7 @@ std::function<int()> add_render_commands(CLI::App& app) {
   r->add_flag("--no-time", s->no_time, "No time stamp");
   r->add_flag("--no-colorbar", s->no_colorbar, "No colour bar");
   r->add_flag("--mp4", s->cmd.mp4, "Also join the frames into RUN/render/frames.mp4 (needs ffmpeg on PATH)");
-  r->add_option("--fps", s->cmd.fps, "Frames per second of the MP4 (default: real time)")->check(CLI::PositiveNumber);
+  r->add_option("--fps", s->cmd.fps, "Frames per second of the MP4 (default: real time)")->check(slosh::app::positive());
   r->add_option("--footage", s->cmd.footage_csv, "CSV (header file,time) of footage frames, PNG or JPEG, to compare with");
   r->add_option("--mask-rule", s->cmd.mask_rule, "Which footage pixels are liquid: dark:T, bright:T (luma threshold 0..1) or key:RRGGBB:D")
       ->capture_default_str();
@@ -47,7 +48,7 @@ std::function<int()> add_render_commands(CLI::App& app) {
 
   CLI::App* b = app.add_subcommand("render-bench", "Time synthetic frames (box tank, tilted surface) in both modes: seconds per frame");
   b->add_option("--particles", s->bench.particles, "Particle counts")->delimiter(',')->capture_default_str();
-  b->add_option("--repeat", s->bench.repeat, "Timed frames per case (median reported)")->check(CLI::PositiveNumber)->capture_default_str();
+  b->add_option("--repeat", s->bench.repeat, "Timed frames per case (median reported)")->check(slosh::app::positive())->capture_default_str();
   b->add_option("--width", s->bench.width, "Image width (px)")->check(CLI::Range(1, 8192))->capture_default_str();
   b->add_option("--height", s->bench.height, "Image height (px)")->check(CLI::Range(1, 8192))->capture_default_str();
   b->add_option("--out,-o", s->bench.out_dir, "Also write each case's image into this folder");

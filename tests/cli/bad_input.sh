@@ -27,7 +27,7 @@ expect_error() {  # name, expected text, args...
   local out="$work/out-$name"
   local msg rc
   msg=$("$slosh" run "$@" --out "$out" -q 2>&1); rc=$?
-  if [ "$rc" -eq 0 ]; then echo "FAIL $name: exit 0"; fail=1; return; fi
+  if [ "$rc" -ne 2 ]; then echo "FAIL $name: exit $rc, not 2 (bad input)"; fail=1; return; fi
   if ! grep -q -- "$text" <<<"$msg"; then echo "FAIL $name: message '$msg' lacks '$text'"; fail=1; return; fi
   if [ "$(wc -l <<<"$msg")" -ne 1 ]; then echo "FAIL $name: message is not one line: $msg"; fail=1; return; fi
   if [ -e "$out" ]; then echo "FAIL $name: left a run folder behind"; fail=1; return; fi
@@ -44,5 +44,22 @@ expect_error missing-scene "scene file not found" "$work/none.toml"
 sed 's/kind = "tank"/kind = "box"\nmin = [0.1, 0.0]\nmax = [0.3, 0.1]/; /fill_height/d' "$good" > "$work/outside.toml"
 expect_error fluid-outside "reaches outside the tank" "$work/outside.toml"
 expect_error bad-set "KEY=VALUE" "$good" --set simulation.l0
+expect_error lid "reaches the top of the tank" "$good" --set fluid.region.fill_height=0.2
+sed 's/^\[\[walls\]\]/[[walls]]\nname = "tank"/' "$good" > "$work/names.toml"
+printf '[[walls]]\nname = "tank"\nshape = "box"\nmin = [0.05, 0.02]\nmax = [0.1, 0.05]\n' >> "$work/names.toml"
+expect_error same-name "is taken by an earlier wall" "$work/names.toml"
+# Options CLI11 refuses: exit 2 as for a bad scene, with a message that says what is wanted.
+expect_option_error() {  # name, expected text, args...
+  local name=$1 text=$2; shift 2
+  local msg rc
+  msg=$("$slosh" "$@" 2>&1); rc=$?
+  if [ "$rc" -ne 2 ]; then echo "FAIL $name: exit $rc, not 2"; fail=1; return; fi
+  if ! grep -q -- "$text" <<<"$msg"; then echo "FAIL $name: message '$msg' lacks '$text'"; fail=1; return; fi
+  echo "ok   $name: $(head -1 <<<"$msg")"
+}
+expect_option_error threads-zero "greater than 0, got '0'" run "$good" --threads 0 --out "$work/t0"
+expect_option_error unknown-option "" run "$good" --no-such-option
+expect_option_error no-scene "SCENE" run
+[ -e "$work/t0" ] && { echo "FAIL threads-zero: left a run folder behind"; fail=1; }
 "$slosh" run --help > /dev/null || { echo "FAIL run --help"; fail=1; }
 exit $fail
