@@ -63,7 +63,11 @@ int main(int argc, char** argv) {
     }
     if (threads > 0) omp_set_num_threads(threads);
     const slosh::scene::Scene scene = slosh::scene::load_scene(scene_path, overrides);
-    slosh::render::read_scene_render(scene_path);  // a bad [render] table fails now, not after the run
+    // A bad [render] table fails now, not after the run: the file as written (its lines), then
+    // with the --set values applied (render.* overrides reach the renderer through the run
+    // folder's scene.toml).
+    slosh::render::read_scene_render(scene_path);
+    if (!overrides.empty()) slosh::render::read_scene_render_text(scene.as_run_text, scene_path + " with --set");
     slosh::app::RunFlags flags;
     flags.out_dir = out_dir.empty() ? (std::filesystem::path("runs") / scene.name).string() : out_dir;
     flags.quiet = quiet;

@@ -106,9 +106,42 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   auto to_world = [](const engine::Simulation<D>& s, int frame, const Eigen::Vector3d& x) {
     return frame < 0 ? x : s.walls().state(static_cast<std::size_t>(frame)).to_world(x);
   };
+  // A pressure probe or wave gauge that no fluid can reach would write NaN in every row: refused
+  // before the run, like fluid outside the tank. Reach: the walls' box at rest, widened by re.
+  geometry::Aabb reach = setup.walls.bounds();
+  reach.min.array() -= re;
+  reach.max.array() += re;
+  if (D == 2) reach.min.z() = -1.0, reach.max.z() = 1.0;
+  auto initial_world = [&](int frame, const Eigen::Vector3d& x) {
+    return frame < 0 ? x : setup.walls.state(static_cast<std::size_t>(frame)).to_world(x);
+  };
+  auto segment_meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {  // slab test against reach
+    double t0 = 0.0, t1 = 1.0;
+    for (int ax = 0; ax < 3; ++ax) {
+      const double d = b[ax] - a[ax];
+      if (d == 0.0) {
+        if (a[ax] < reach.min[ax] || a[ax] > reach.max[ax]) return false;
+        continue;
+      }
+      double lo = (reach.min[ax] - a[ax]) / d, hi = (reach.max[ax] - a[ax]) / d;
+      if (lo > hi) std::swap(lo, hi);
+      t0 = std::max(t0, lo);
+      t1 = std::min(t1, hi);
+    }
+    return t0 <= t1;
+  };
   for (const auto& pd : scene.probes) {
     ProbeSampler<D> ps;
     const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
+    if (pd.kind == "pressure" || pd.kind == "wave_gauge") {
+      const Eigen::Vector3d a = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.start);
+      const Eigen::Vector3d b = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.end);
+      if (!segment_meets(a, b))
+        throw InputError(fmt::format("{}: probe '{}' lies outside the walls, which span ({:.4g}, {:.4g}{}) to ({:.4g}, {:.4g}{}) m: no "
+                                     "fluid comes within re of it, so it would read NaN in every row; place it in the tank",
+                                     pd.where, pd.name, reach.min.x() + re, reach.min.y() + re, D == 3 ? fmt::format(", {:.4g}", reach.min.z() + re) : "",
+                                     reach.max.x() - re, reach.max.y() - re, D == 3 ? fmt::format(", {:.4g}", reach.max.z() - re) : ""));
+    }
     if (pd.kind == "pressure") {
       const double radius = pd.radius > 0.0 ? pd.radius : re;
       ps.columns = {pd.name};
@@ -168,11 +201,16 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   fs::create_directories(flags.out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", flags.out_dir, ec.message()));
   for (const char* stale : {"summary.json", "probes.csv", "frames.h5", "frames.xdmf"}) fs::remove(fs::path(flags.out_dir) / stale, ec);
+  // So are the frames rendered from an earlier run here (slosh render and --render write them as
+  // render/frame-NNNNNN.png): a shorter run would leave the old run's later frames beside its own.
+  if (const fs::path rendered = fs::path(flags.out_dir) / "render"; fs::is_directory(rendered, ec))
+    for (const auto& entry : fs::directory_iterator(rendered, ec)) {
+      const std::string file = entry.path().filename().string();
+      if (file.rfind("frame-", 0) == 0 && entry.path().extension() == ".png") fs::remove(entry.path(), ec);
+    }
   {
     std::ofstream s(fs::path(flags.out_dir) / "scene.toml");
-    s << "# Scene as run: " << scene.path << "\n";
-    for (const auto& o : scene.overrides) s << "# --set " << o << "\n";
-    s << scene.source_text;
+    s << scene.as_run_text;
   }
   output::FrameWriter frames(flags.out_dir);
   {

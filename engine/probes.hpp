@@ -21,6 +21,7 @@ struct ProbeDefinition {
   std::string frame;  // "" (world) or a wall name
   std::string wall;   // force: the wall whose load is reported
   double radius = 0.0;  // m, pressure: sensing radius; 0 = re
+  std::string where;    // "file:line" of its [[probes]] table, for messages
 };
 
 // NaN when no fluid particle lies within the radius.

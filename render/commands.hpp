@@ -30,6 +30,8 @@ struct SceneRender {
   double l0 = 0.0;
 };
 SceneRender read_scene_render(const std::string& scene_path);
+// The same from a scene's text (name: what messages call it), e.g. a scene with --set applied.
+SceneRender read_scene_render_text(const std::string& text, const std::string& name);
 
 // scene first, then overrides on top; names checked (where says where each came from).
 RenderOptions resolve(const RenderSettings& scene, const RenderSettings& command_line);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 namespace slosh::render {
 namespace {
@@ -48,9 +49,12 @@ void reject_unknown(const toml::value& table, const std::set<std::string>& known
 
 }  // namespace
 
+namespace {
+SceneRender from_root(const toml::value& root, const std::string& path);
+}
+
 SceneRender read_scene_render(const std::string& path) {
-  SceneRender out;
-  if (!std::filesystem::exists(path)) return out;
+  if (!std::filesystem::exists(path)) return {};
   toml::value root;
   try {
     root = toml::parse(path);
@@ -58,6 +62,24 @@ SceneRender read_scene_render(const std::string& path) {
     const std::string msg = e.what();
     throw InputError(fmt::format("{}: malformed TOML: {}", path, msg.substr(0, msg.find('\n'))));
   }
+  return from_root(root, path);
+}
+
+SceneRender read_scene_render_text(const std::string& text, const std::string& name) {
+  toml::value root;
+  try {
+    std::istringstream in(text);
+    root = toml::parse(in, name);
+  } catch (const toml::syntax_error& e) {
+    const std::string msg = e.what();
+    throw InputError(fmt::format("{}: malformed TOML: {}", name, msg.substr(0, msg.find('\n'))));
+  }
+  return from_root(root, name);
+}
+
+namespace {
+SceneRender from_root(const toml::value& root, const std::string& path) {
+  SceneRender out;
   if (root.contains("dimension") && root.at("dimension").is_integer()) out.dimension = static_cast<int>(root.at("dimension").as_integer());
   if (root.contains("simulation") && root.at("simulation").is_table() && root.at("simulation").contains("l0")) {
     const toml::value& l0 = root.at("simulation").at("l0");
@@ -110,6 +132,7 @@ SceneRender read_scene_render(const std::string& path) {
   }
   return out;
 }
+}  // namespace
 
 RenderOptions resolve(const RenderSettings& scene, const RenderSettings& cli) {
   auto pick = [](const auto& a, const auto& b) { return b ? b : a; };

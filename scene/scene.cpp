@@ -215,6 +215,32 @@ void apply_override(Value& root, const std::string& text) {
   }
 }
 
+// Scene::as_run_text. Only well-formed parts are rewritten (the checks below report the rest).
+std::string as_run(Value root, const Scene& scene, const std::filesystem::path& folder) {
+  namespace fs = std::filesystem;
+  auto absolute_file = [&](Value& table) {
+    if (!table.is_table() || !table.contains("file") || !table.at("file").is_string()) return;
+    const std::string file = table.at("file").as_string();
+    if (!fs::path(file).is_absolute()) table.as_table()["file"] = fs::absolute(folder / file).lexically_normal().string();
+  };
+  if (root.is_table() && root.contains("walls") && root.at("walls").is_array())
+    for (Value& wall : root.as_table()["walls"].as_array()) {
+      absolute_file(wall);
+      if (!wall.is_table() || !wall.contains("motion")) continue;
+      Value& motion = wall.as_table()["motion"];
+      if (motion.is_array()) for (Value& part : motion.as_array()) absolute_file(part);
+      else absolute_file(motion);
+    }
+  std::string text = fmt::format("# The scene as run: {}", scene.path);
+  for (const std::string& o : scene.overrides) text += fmt::format(" --set {}", o);
+  text += "\n# (overrides applied, file paths absolute; the file as written follows as comments)\n";
+  text += toml::format(root);
+  text += "\n# The scene file as written:\n";
+  std::istringstream lines(scene.source_text);
+  for (std::string line; std::getline(lines, line);) text += "# " + line + "\n";
+  return text;
+}
+
 }  // namespace
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
@@ -260,6 +286,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   for (const std::string& o : overrides) apply_override(root, o);
   scene.overrides = overrides;
   const fs::path folder = fs::path(path).parent_path();
+  scene.as_run_text = as_run(root, scene, folder);
 
   Reader top(root, "", path);
   const int version = top.integer("format", kFormatVersion);
@@ -461,6 +488,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     for (const Value& pv : top.raw("probes").as_array()) {
       Reader p(pv, fmt::format("probes.{}", k), path);
       engine::ProbeDefinition probe;
+      probe.where = where(pv);
       probe.name = p.string("name");
       if (probe.name.empty() || probe.name.find_first_of(",\"\n") != std::string::npos || !names.insert(probe.name).second)
         throw InputError(fmt::format("{}: probe name '{}' must be unique, non-empty, without commas or quotes", where(pv), probe.name));

@@ -49,6 +49,10 @@ struct Scene {
   std::vector<engine::ProbeDefinition> probes;
   std::vector<std::string> overrides;  // the --set arguments applied, in order
   std::string source_text;             // the scene file as read
+  // The scene as run, in TOML that `slosh run` and `slosh render` read back as is: the overrides
+  // applied, file paths made absolute (the run folder is elsewhere), then the file as written, as
+  // comments. The run folder's scene.toml.
+  std::string as_run_text;
 };
 
 // overrides: "dotted.key=value" with a TOML value (numbers, strings in quotes, arrays).

@@ -48,6 +48,10 @@ expect_error lid "reaches the top of the tank" "$good" --set fluid.region.fill_h
 sed 's/^\[\[walls\]\]/[[walls]]\nname = "tank"/' "$good" > "$work/names.toml"
 printf '[[walls]]\nname = "tank"\nshape = "box"\nmin = [0.05, 0.02]\nmax = [0.1, 0.05]\n' >> "$work/names.toml"
 expect_error same-name "is taken by an earlier wall" "$work/names.toml"
+{ cat "$good"; printf '[[probes]]\nname = "far"\nposition = [3.0, 0.0]\n'; } > "$work/far-probe.toml"
+expect_error probe-outside "probe 'far' lies outside the walls" "$work/far-probe.toml"
+{ cat "$good"; printf '[[probes]]\nname = "far_gauge"\nkind = "wave_gauge"\nstart = [0.5, 0.0]\nend = [0.5, 0.3]\n'; } > "$work/far-gauge.toml"
+expect_error gauge-outside "probe 'far_gauge' lies outside the walls" "$work/far-gauge.toml"
 # Options CLI11 refuses: exit 2 as for a bad scene, with a message that says what is wanted.
 expect_option_error() {  # name, expected text, args...
   local name=$1 text=$2; shift 2

@@ -32,4 +32,9 @@ for k in frames:
 print("ok   frames.h5:", len(frames), "frames of", n, "particles")
 PY
 fi
+# The run folder's scene.toml is the scene as run: run again from it (elsewhere, so relative paths
+# must have been made absolute), it repeats the run to the bit, --set values included.
+"$slosh" run "$work/run/scene.toml" --out "$work/again" -q
+cmp -s "$work/run/probes.csv" "$work/again/probes.csv" || { echo "FAIL: a run from RUN/scene.toml differs from the run"; exit 1; }
+echo "ok   RUN/scene.toml repeats the run"
 echo "ok   run folder contract"

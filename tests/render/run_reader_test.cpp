@@ -2,6 +2,7 @@
 // for older runs; clear errors for damaged files.
 #include "render/commands.hpp"
 #include "render/run_fixture.hpp"
+#include "scene/scene.hpp"
 #include "support.hpp"
 
 #include "core/error.hpp"
@@ -109,4 +110,34 @@ ride_with = "tank"
   CHECK_THROWS_WITH(render::read_scene_render(bad), Catch::Contains("render-bad.toml:3") && Catch::Contains("render.zoom"));
   const std::string bad_field = test::write_temp("render-field.toml", "[render]\nfield = \"vorticity\"\n");
   CHECK_THROWS_WITH(render::read_scene_render(bad_field), Catch::Contains("render-field.toml:2") && Catch::Contains("vorticity"));
+}
+
+TEST_CASE("--set render.* reaches the renderer through the scene as run, and bad values are refused", "[render]") {
+  // The renderer reads the run folder's scene.toml (Scene::as_run_text), so an override of the
+  // [render] table must be in that text, and checked as strictly as the file's own values.
+  const std::string path = test::write_temp("render-set.toml", R"(format = 1
+dimension = 2
+[simulation]
+l0 = 0.02
+end_time = 0.1
+[fluid.region]
+kind = "tank"
+fill_height = 0.2
+[[walls]]
+name = "tank"
+shape = "box"
+min = [0.0, 0.0]
+max = [0.4, 0.4]
+[render]
+mode = "spheres"
+)");
+  const scene::Scene s = scene::load_scene(path, {"render.mode=surface", "render.field=speed"});
+  const render::SceneRender as_run = render::read_scene_render_text(s.as_run_text, path + " with --set");
+  const render::RenderOptions o = render::resolve(as_run.settings, {});
+  CHECK(o.mode == render::Mode::surface);
+  CHECK(o.field == render::Field::speed);
+  CHECK(as_run.l0 == 0.02);
+  const scene::Scene bad = scene::load_scene(path, {"render.mode=surfce"});
+  CHECK_THROWS_WITH(render::read_scene_render_text(bad.as_run_text, path + " with --set"),
+                    Catch::Contains("with --set") && Catch::Contains("surfce"));
 }
