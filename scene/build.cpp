@@ -5,6 +5,9 @@
 #include "geometry/mesh_check.hpp"
 #include "geometry/wall_index.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace slosh::scene {
 
 template <int D>
@@ -47,6 +50,8 @@ Setup<D> build_setup(const Scene& scene) {
     }
   }
   // Motions: the walls take their pose at t = 0 before the fluid is seeded in it.
+  // Out of a 2D scene's plane beyond round-off (m, and the z axis's turn in radians).
+  constexpr double kPlaneTolerance = 1e-12;
   for (std::size_t k = 0; k < scene.walls.size(); ++k) {
     const WallSpec& w = scene.walls[k];
     if (w.motion.empty()) continue;
@@ -64,6 +69,15 @@ Setup<D> build_setup(const Scene& scene) {
       for (std::size_t k = 0; k < scene.walls.size(); ++k) {
         if (scene.walls[k].motion.empty()) continue;
         const engine::RigidState st = engine::make_motion_chain(scene.walls[k].motion)->state(t);
+        // A 2D scene lives in the xy plane: its motions move in x and y and turn about z. A roll,
+        // pitch or z column of a record (or an axis off z) would move the walls out of the plane
+        // the particles stay in, and the run blows up.
+        if (D == 2 && (std::abs(st.t.z()) > kPlaneTolerance || (st.R.col(2) - Eigen::Vector3d::UnitZ()).norm() > kPlaneTolerance))
+          throw InputError(fmt::format("{}: wall '{}': its motion leaves the xy plane of a 2D scene at t = {:.4g} s (z {:.3g} m, z axis "
+                                       "turned by {:.3g} degrees); in 2D a motion moves in x and y and turns about z (a record's z, "
+                                       "roll and pitch columns must be 0)",
+                                       scene.walls[k].where, scene.walls[k].name, t, st.t.z(),
+                                       std::acos(std::clamp(st.R(2, 2), -1.0, 1.0)) * 180.0 / M_PI));
         const geometry::Aabb b = setup.walls.index(k).bounds();
         for (int c = 0; c < 8; ++c) {
           const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());

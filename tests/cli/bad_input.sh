@@ -52,6 +52,9 @@ expect_error same-name "is taken by an earlier wall" "$work/names.toml"
 expect_error probe-outside "probe 'far' lies outside the walls" "$work/far-probe.toml"
 { cat "$good"; printf '[[probes]]\nname = "far_gauge"\nkind = "wave_gauge"\nstart = [0.5, 0.0]\nend = [0.5, 0.3]\n'; } > "$work/far-gauge.toml"
 expect_error gauge-outside "probe 'far_gauge' lies outside the walls" "$work/far-gauge.toml"
+printf '0,0,0,0,0,0,0\n1,0,0,0,5,0,0\n' > "$work/roll.csv"   # time x y z roll pitch yaw: a 5-degree roll
+sed 's/^max = \[0.2, 0.2\]/max = [0.2, 0.2]\n[walls.motion]\nkind = "tabulated"\nfile = "roll.csv"/' "$good" > "$work/roll-2d.toml"
+expect_error roll-in-2d "leaves the xy plane of a 2D scene" "$work/roll-2d.toml"
 # Options CLI11 refuses: exit 2 as for a bad scene, with a message that says what is wanted.
 expect_option_error() {  # name, expected text, args...
   local name=$1 text=$2; shift 2
