@@ -115,7 +115,16 @@ SceneRender from_root(const toml::value& root, const std::string& path) {
     reject_unknown(c, {"preset", "position", "target", "up", "fov_deg", "ride_with"}, "render.camera", path);
     for (const auto& [key, v] : c.as_table()) {
       const std::string name = "render.camera." + key;
-      if (key == "preset") s.preset = string(v, name, path);
+      if (key == "preset") {
+        // Checked here, against the scene's dimension, so that `slosh run --render` refuses a
+        // camera it cannot use before it runs (make_camera checks the same again).
+        s.preset = string(v, name, path);
+        if (*s.preset != "front" && *s.preset != "side" && *s.preset != "top" && *s.preset != "iso")
+          throw InputError(fmt::format("{}: {} = '{}' is unknown (choose front, side, top or iso)", where(v, path), name, *s.preset));
+        if (out.dimension == 2 && *s.preset != "front")
+          throw InputError(fmt::format("{}: {} = '{}': a 2D run is viewed from the front only (use preset = \"front\" or give "
+                                       "position and target)", where(v, path), name, *s.preset));
+      }
       if (key == "ride_with") {
         s.ride_with = string(v, name, path);
         if (*s.ride_with != "world" && *s.ride_with != "tank")

@@ -141,3 +141,14 @@ mode = "spheres"
   CHECK_THROWS_WITH(render::read_scene_render_text(bad.as_run_text, path + " with --set"),
                     Catch::Contains("with --set") && Catch::Contains("surfce"));
 }
+
+TEST_CASE("a camera preset the scene cannot use is refused as the scene is read", "[render]") {
+  // slosh run --render reads the [render] table before it runs: a 2D scene seen from the side,
+  // or an unknown preset, must fail there, naming the line, not after the first frame.
+  const std::string side = test::write_temp("side-2d.toml", "dimension = 2\n[render.camera]\npreset = \"side\"\n");
+  CHECK_THROWS_WITH(render::read_scene_render(side), Catch::Contains("side-2d.toml:3") && Catch::Contains("front only"));
+  const std::string odd = test::write_temp("odd-3d.toml", "dimension = 3\n[render.camera]\npreset = \"above\"\n");
+  CHECK_THROWS_WITH(render::read_scene_render(odd), Catch::Contains("odd-3d.toml:3") && Catch::Contains("unknown"));
+  const std::string ok = test::write_temp("side-3d.toml", "dimension = 3\n[render.camera]\npreset = \"side\"\n");
+  CHECK(*render::read_scene_render(ok).settings.preset == "side");
+}
