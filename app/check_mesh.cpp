@@ -73,8 +73,12 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
                 r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
                 r.inconsistent_edges, r.signed_volume);
-    std::printf("  \"fill_height_m\": %.9g,\n  \"fluid_volume_m3\": %.9g,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %.9g,\n",
-                r.fill_height, r.fluid_volume, r.fill_estimated ? "true" : "false", r.particles_estimate);
+    // Quantities not computed are null (no fill asked, an open or flipped mesh, no l0).
+    auto number_or_null = [](double x, bool known) { return known ? fmt::format("{:.9g}", x) : std::string("null"); };
+    const bool filled = r.fluid_volume >= 0.0;
+    std::printf("  \"fill_height_m\": %s,\n  \"fluid_volume_m3\": %s,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %s,\n",
+                number_or_null(r.fill_height, filled).c_str(), number_or_null(r.fluid_volume, filled).c_str(), r.fill_estimated ? "true" : "false",
+                number_or_null(r.particles_estimate, filled && r.particles_estimate >= 0.0).c_str());
     std::printf("  \"sharp_concave_edges\": %zu,\n  \"narrow_gaps\": %zu,\n  \"large_triangles\": %zu,\n  \"small_triangles\": %zu,\n",
                 r.sharp_concave_edges, r.narrow_gaps, r.large_triangles, r.small_triangles);
     std::printf("  \"findings\": [");
@@ -92,7 +96,13 @@ int check_mesh_command(const CheckMeshFlags& f) {
     if (r.suggested_scale != 1.0) std::printf(" (--scale %g would make it metres)", r.suggested_scale);
     std::printf("\n  boundary edges %zu in %zu loop(s), non-manifold %zu, inconsistent %zu, duplicates %zu, degenerate %zu\n",
                 r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.duplicate_vertices, r.degenerate_triangles);
-    std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
+    // The signed volume means something only for a closed, consistently oriented surface.
+    if (r.boundary_edges > 0 || r.non_manifold_edges > 0)
+      std::printf("  enclosed volume: none (the surface is not closed)\n");
+    else if (r.inconsistent_edges > 0)
+      std::printf("  enclosed volume: not defined (flipped triangles)\n");
+    else
+      std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
     if (r.fluid_volume >= 0)
       std::printf("  fill to %.4g m: %s%.6g m^3 of fluid%s\n", r.fill_height, r.fill_estimated ? "about " : "", r.fluid_volume,
                   r.particles_estimate >= 0 ? fmt::format(", about {:.0f} particles at l0 = {} m", r.particles_estimate, f.options.l0).c_str() : "");

@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 int main(int argc, char** argv) {
   CLI::App app{"slosh: MPS sloshing and tank-flow analysis with polygon (G-StoP) walls"};
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   run->add_flag("--trace", trace, "One line per step on stderr (dt, free-surface count, PPE iterations, collisions, guard)");
 
   slosh::app::CheckMeshFlags check;
-  double fill_ratio = -1.0, fill_height = -1.0;
+  double fill_ratio = -1.0, fill_height = std::numeric_limits<double>::quiet_NaN();  // none given
   CLI::App* cm = app.add_subcommand("check-mesh", "Check a CAD tank mesh: topology, orientation, volume, units, fill, hard spots at l0. "
                                                   "Exit 0 usable, 1 usable with warnings, 2 not usable");
   cm->add_option("FILE", check.file, "Mesh file (any format assimp reads: STL, OBJ, PLY, OFF, glTF, ...)")->required();

@@ -200,15 +200,16 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
   }
 
   // Fill.
-  if (closed && consistent && (o.fill_height >= 0.0 || o.fill_ratio >= 0.0)) {
-    r.fill_height = o.fill_height >= 0.0 ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
+  const bool fill_asked = std::isfinite(o.fill_height) || o.fill_ratio >= 0.0;
+  if (closed && consistent && fill_asked) {
+    r.fill_height = std::isfinite(o.fill_height) ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
     const double sign = r.signed_volume < 0 ? -1.0 : 1.0;
     r.fluid_volume = sign * volume_below(m, r.fill_height);
     if (o.l0 > 0.0) r.particles_estimate = r.fluid_volume / (o.l0 * o.l0 * o.l0);
-  } else if (!closed && !m.triangles.empty() && (o.fill_height >= 0.0 || o.fill_ratio >= 0.0)) {
+  } else if (!closed && !m.triangles.empty() && fill_asked) {
     // Open (holes, non-manifold edges): no enclosed volume to clip, so count the lattice cells whose
     // centre the winding number puts inside, as the seeding would (geometry/winding_number.hpp).
-    r.fill_height = o.fill_height >= 0.0 ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
+    r.fill_height = std::isfinite(o.fill_height) ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
     const Vec3 size = r.bounds.max - r.bounds.min;
     const double h = size.maxCoeff() / o.open_fill_cells;
     if (h > 0.0) {
@@ -292,6 +293,14 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
   if (r.fill_estimated)
     add(Verdict::usable, fmt::format("fill volume of the open mesh counted on a lattice of {} cells across with the winding-number inside test", o.open_fill_cells),
         "close the holes for the exact volume");
+  if (fill_asked && closed && !consistent)
+    add(Verdict::warnings, "fill not computed: with flipped triangles the enclosed volume is not defined",
+        "run check-mesh --repair OUT, then check the repaired mesh");
+  if (fill_asked && r.fluid_volume >= 0.0 && (r.fill_height < r.bounds.min.z() || r.fill_height > r.bounds.max.z()))
+    add(Verdict::warnings,
+        fmt::format("fill height {} m lies {} the mesh ({} to {} m along z)", fmt_m(r.fill_height), r.fill_height < r.bounds.min.z() ? "below" : "above",
+                    fmt_m(r.bounds.min.z()), fmt_m(r.bounds.max.z())),
+        r.fill_height < r.bounds.min.z() ? "no fluid: give a height within the mesh" : "the whole enclosed volume is filled: give a height within the mesh");
   if (r.components > 1)
     add(Verdict::warnings, fmt::format("{} separate parts", r.components), "check that every part is meant to be a wall");
   if (r.sharp_concave_edges > 0)

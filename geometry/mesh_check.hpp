@@ -4,6 +4,7 @@
 // the refusal of an unusable tank by `slosh run`.
 #include "geometry/mesh.hpp"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,7 @@ namespace slosh::geometry {
 struct MeshCheckOptions {
   double l0 = 0.0;            // m, particle spacing for the hard-spot and particle-count checks (0: skip)
   double re_ratio = 2.1;      // re / l0
-  double fill_height = -1.0;  // m along z (after scaling); < 0: none
+  double fill_height = std::numeric_limits<double>::quiet_NaN();  // m along z (after scaling); NaN: none (a mesh may lie below z = 0)
   double fill_ratio = -1.0;   // fraction of the mesh's height; < 0: none
   // The fill of an open mesh is counted on a lattice of this many cells along the largest extent:
   // 40^3 = 64 000 winding-number queries at most, a fraction of a second on 20k triangles, and the

@@ -172,3 +172,33 @@ TEST_CASE("malformed mesh files are clear input errors", "[mesh_check]") {
   { std::ofstream(dir + "/lines.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n"; }
   CHECK_THROWS_AS(load_mesh(dir + "/lines.obj", 1.0), slosh::InputError);
 }
+
+TEST_CASE("a fill height is taken as given, below z = 0 too, and one outside the mesh is flagged", "[mesh_check]") {
+  // A box from z = -0.8 to 0: a fill height of -0.2 m is a real height (it was the "none" value).
+  const TriangleMesh low = make_box(Vec3(0, 0, -0.8), Vec3(0.6, 0.2, 0.0));
+  auto has = [](const MeshReport& r, const std::string& text) {
+    for (const auto& f : r.findings)
+      if (f.what.find(text) != std::string::npos) return true;
+    return false;
+  };
+  MeshCheckOptions o;
+  o.fill_height = -0.2;
+  const MeshReport r = check(low, true, o);
+  CHECK(r.fluid_volume == Approx(0.6 * 0.2 * 0.6).epsilon(1e-12));
+  CHECK_FALSE(has(r, "lies"));
+  o.fill_height = 0.5;  // above the lid: all of it, with a warning
+  const MeshReport above = check(low, true, o);
+  CHECK(above.fluid_volume == Approx(0.6 * 0.2 * 0.8).epsilon(1e-12));
+  CHECK(has(above, "lies above the mesh"));
+  CHECK(above.verdict == Verdict::warnings);
+  o.fill_height = -1.0;  // below the floor
+  CHECK(has(check(low, true, o), "lies below the mesh"));
+  // With a flipped triangle the fill cannot be computed, and the report says so.
+  TriangleMesh flipped = make_box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  std::swap(flipped.triangles[0][1], flipped.triangles[0][2]);
+  MeshCheckOptions half;
+  half.fill_ratio = 0.5;
+  const MeshReport f = check(flipped, true, half);
+  CHECK(f.fluid_volume < 0.0);
+  CHECK(has(f, "fill not computed"));
+}
