@@ -4,6 +4,7 @@
 #include "render/image_io.hpp"
 #include "render/mesh_preview.hpp"
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 
@@ -58,6 +59,14 @@ void write_preview(const geometry::TriangleMesh& mesh, const std::string& path) 
 }  // namespace
 
 int check_mesh_command(const CheckMeshFlags& f) {
+  // The repaired mesh is written as binary STL whatever the name says: a name that promises
+  // another format would mislead whoever opens it.
+  if (!f.repair_out.empty()) {
+    std::string ext = std::filesystem::path(f.repair_out).extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".stl")
+      throw InputError(fmt::format("--repair {}: the repaired mesh is written as binary STL; give it a .stl name", f.repair_out));
+  }
   const geometry::TriangleMesh mesh = geometry::load_mesh(f.file, f.scale, /*join_vertices=*/false);
   // assimp hands every format over with vertices expanded per face (OBJ included), so a duplicate
   // in the file cannot be told from the importer's expansion: welds are reported as a note.

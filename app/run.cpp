@@ -219,8 +219,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     frames.write_header(D, l0, geometry);
   }
   std::unique_ptr<render::LiveRenderer> live = flags.render ? std::make_unique<render::LiveRenderer>(flags.out_dir) : nullptr;
+  double last_frame_time = -1.0;  // s
   auto write_frame = [&] {
     const output::Frame f = make_frame(sim);
+    last_frame_time = sim.time();
     frames.write(f);
     if (live) live->write(f, frames.frames_written() - 1);
   };
@@ -307,9 +309,11 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     }
   }
   const bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
-  if (!completed && frames.frames_written() > 0) {
+  // The last state is always a frame: a stopped run's for inspection, and a completed run's whose
+  // end time falls between two frame times (its end state would otherwise be missing).
+  if (frames.frames_written() > 0 && (!completed || last_frame_time < sim.time() - kTimeSlack)) {
     ScopedTimer t(output_seconds);
-    write_frame();  // the last state, good or bad, for inspection
+    write_frame();
   }
   const double wall_time = wall.seconds();
   if (!flags.quiet && tty) std::fprintf(stderr, "\n");

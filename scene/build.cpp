@@ -108,6 +108,13 @@ Setup<D> build_setup(const Scene& scene) {
   for (const Vec<D>& p : points) lowest = std::min(lowest, up.dot(p));
   const double height = setup.free_surface_level - (lowest - 0.5 * scene.model.l0);
   setup.model = engine::compile_model<D>(scene.model, scene.fluid, gravity, height);
+  // Fewer particles than one full kernel neighbourhood (N0 + 1: 13 in 2D, 33 in 3D at re = 2.1
+  // l0) is no continuum: no particle has its full support, so the pressures and loads say
+  // little. Such a run is allowed (a smoke test), with a word.
+  if (static_cast<double>(points.size()) < setup.model.count0 + 1.0)
+    setup.warnings.push_back(fmt::format("{}: only {} fluid particles at l0 = {} m, fewer than one particle's neighbourhood ({:.0f}): "
+                                         "too coarse for its pressures and loads to mean much; lower simulation.l0",
+                                         scene.path, points.size(), scene.model.l0, setup.model.count0 + 1.0));
   setup.particles.resize(points.size());
   const double rho_g = scene.fluid.density * gravity.norm();
   for (std::size_t i = 0; i < points.size(); ++i) {

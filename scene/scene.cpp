@@ -249,6 +249,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   scene.path = path;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: scene file not found", path));
+  if (fs::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a folder, not a scene file (give a .toml file, e.g. one in scenarios/)", path));
   {
     std::ifstream in(path);
     std::stringstream buffer;

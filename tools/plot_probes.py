@@ -7,6 +7,7 @@ import csv
 import json
 import os
 import sys
+import tomllib
 
 import matplotlib
 
@@ -15,6 +16,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def main(run):
+    if not os.path.isfile(os.path.join(run, "probes.csv")):
+        print(f"plot_probes: {run} is not a run folder (no probes.csv); give the folder slosh run wrote", file=sys.stderr)
+        return 2
     with open(os.path.join(run, "probes.csv")) as f:
         rows = list(csv.reader(f))
     header, data = rows[0], rows[1:]
@@ -22,8 +26,10 @@ def main(run):
     groups = {}  # probe name -> its columns
     for c, name in enumerate(header[1:], start=1):
         groups.setdefault(name.split(".")[0], []).append((c, name))
-    with open(os.path.join(run, "scene.toml")) as f:
-        scene = f.read()
+    # The run folder's scene.toml is the scene as run (TOML): which probes are wave gauges.
+    with open(os.path.join(run, "scene.toml"), "rb") as f:
+        probes = tomllib.load(f).get("probes", [])
+    gauges = {p.get("name") for p in probes if p.get("kind") == "wave_gauge"}
     for probe, cols in groups.items():
         fig, ax = plt.subplots(figsize=(7, 4))
         for c, name in cols:
@@ -31,7 +37,7 @@ def main(run):
                 continue  # angles get their own scale below
             ax.plot(t, [float(r[c]) for r in data], lw=1, label=name)
         if len(cols) == 1:
-            gauge = f'name = "{probe}"\nkind = "wave_gauge"' in scene
+            gauge = probe in gauges
             ax.set_ylabel("elevation from the gauge's start (m)" if gauge else "pressure (Pa)")
         elif any(n.endswith(".fx") for _, n in cols):
             ax.set_ylabel("force (N, N/m in 2D) and moment (N m, N in 2D)")

@@ -57,6 +57,7 @@ expect() {  # file, status, text
 }
 expect clean.obj 0 "verdict: usable"
 expect open.obj 2 "not watertight: 4 boundary edges in 1 open loop"
+expect open.obj 2 "enclosed volume: none (the surface is not closed)"
 expect flipped.obj 1 "inconsistent orientation across 3 edges"
 expect mm.obj 1 "scale 0.001"
 expect inside-out.obj 1 "inside-out"
@@ -76,6 +77,10 @@ python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_e
   && echo "ok   --json" || { echo "FAIL --json: $json"; fail=1; }
 "$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.stl" > /dev/null 2>&1
 expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
+# The repair is written as binary STL: a name promising another format is refused.
+msg=$("$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.obj" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "give it a .stl name" <<<"$msg" && [ ! -e "$work/fixed.obj" ]; then echo "ok   --repair x.obj refused"
+else echo "FAIL --repair x.obj: exit $rc, $msg"; fail=1; fi
 # --preview: boundary edges are drawn in red (230, 25, 25), inconsistent ones in orange (255, 140, 0)
 # (app/check_mesh.cpp, the README's colour key); a clean box has neither.
 count_color() {  # png, r, g, b: how many pixels have exactly that colour

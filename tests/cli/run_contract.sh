@@ -32,6 +32,18 @@ for k in frames:
 print("ok   frames.h5:", len(frames), "frames of", n, "particles")
 PY
 fi
+# An end time between two frame times still ends on a frame: the end state.
+"$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/off-grid" -q \
+  --set simulation.l0=0.04 --set simulation.end_time=0.05 --set output.frame_interval=0.03
+if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
+  /usr/bin/python3 - "$work/off-grid/frames.h5" <<'PY' || { echo "FAIL: the last frame is not the end state"; exit 1; }
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+times = [f["frames"][k].attrs["time"] for k in sorted(f["frames"].keys())]
+assert times[-1] >= 0.05 - 1e-9, times
+print("ok   the last frame is the end state:", [round(t, 4) for t in times])
+PY
+fi
 # The run folder's scene.toml is the scene as run: run again from it (elsewhere, so relative paths
 # must have been made absolute), it repeats the run to the bit, --set values included.
 "$slosh" run "$work/run/scene.toml" --out "$work/again" -q

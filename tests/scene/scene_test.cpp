@@ -6,6 +6,8 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include <filesystem>
+
 using namespace slosh;
 
 namespace {
@@ -90,6 +92,10 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
   SECTION("missing scene file") {
     CHECK_THROWS_WITH(scene::load_scene("/nonexistent/scene.toml"), Catch::Contains("scene file not found"));
   }
+  SECTION("a folder given as the scene") {
+    const std::string folder = std::filesystem::path(test::write_temp("in-a-folder.toml", kValid)).parent_path().string();
+    CHECK_THROWS_WITH(scene::load_scene(folder), Catch::Contains("is a folder, not a scene file"));
+  }
   SECTION("empty scene file") {
     CHECK_THROWS_WITH(scene::load_scene(test::write_temp("empty.toml", "")), Catch::Contains("empty"));
   }
@@ -150,6 +156,15 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
     const scene::Scene s = scene::load_scene(test::write_temp("below.toml", text));
     CHECK_THROWS_WITH(scene::build_setup<2>(s), Catch::Contains("holds no particle"));
   }
+}
+
+TEST_CASE("a fluid smaller than one particle's neighbourhood builds, with a warning", "[scene]") {
+  // At l0 = 0.15 m the 0.4 x 0.2 m fill is 2 x 1 particles: fewer than N0 + 1 = 13.
+  const scene::Scene coarse = scene::load_scene(test::write_temp("coarse.toml", kValid), {"simulation.l0=0.15"});
+  const scene::Setup<2> s = scene::build_setup<2>(coarse);
+  REQUIRE(s.warnings.size() == 1);
+  CHECK_THAT(s.warnings[0], Catch::Contains("only 2 fluid particles") && Catch::Contains("lower simulation.l0"));
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("fine.toml", kValid))).warnings.empty());
 }
 
 TEST_CASE("a closed wall after the tank is a solid body in it: no fluid is seeded inside", "[scene]") {
