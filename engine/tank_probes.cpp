@@ -92,17 +92,18 @@ void limit_to_open_side(WallQuadrature<D>& q, const geometry::WallIndex& wall, d
   // report the facet it starts on; a surface nearer than that would be a solid thinner than a
   // micrometre at l0 = 1 cm.
   constexpr double kStartOffset = 1e-6;
-  q.open_depth.resize(q.point.size());
+  q.backstop.assign(q.point.size(), {});
   parallel_for(q.point.size(), [&](std::size_t k) {
     const Eigen::Vector3d p = to3<D>(q.point[k]), n = to3<D>(q.normal[k]);
     for (int side = 0; side < 2; ++side) {
       const Eigen::Vector3d dir = side == 0 ? n : Eigen::Vector3d(-n);
       const Eigen::Vector3d from = p + kStartOffset * reach * dir, to = p + reach * dir;
       double t = 0.0;
-      Eigen::Vector3d normal;
-      q.open_depth[k][static_cast<std::size_t>(side)] =
-          wall.first_crossing(from, to, t, normal) ? kStartOffset * reach + t * (1.0 - kStartOffset) * reach
-                                                   : std::numeric_limits<double>::infinity();
+      Eigen::Vector3d facing;  // the crossed face's normal, oriented towards `from`
+      if (!wall.first_crossing(from, to, t, facing)) continue;
+      auto& b = q.backstop[k][static_cast<std::size_t>(side)];
+      b.point = from3<D>(Eigen::Vector3d(from + t * (to - from)));
+      b.normal = from3<D>(facing).normalized();
     }
   });
 }
@@ -131,9 +132,16 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
     const Vec<D> nq = from3<D>(Eigen::Vector3d(pose.R * to3<D>(quad.normal[k])));
     const Vec<D> g_apparent = model.gravity - from3<D>(pose.acceleration(qw));
     double wsum[2] = {0, 0}, psum[2] = {0, 0};  // [0]: the + side (along nq), [1]: the - side
-    constexpr double kOpen = std::numeric_limits<double>::infinity();
-    const double open[2] = {quad.open_depth.empty() ? kOpen : quad.open_depth[k][0],
-                            quad.open_depth.empty() ? kOpen : quad.open_depth[k][1]};
+    // Each side's backstop in the world frame (a zero normal: none).
+    Vec<D> stop_point[2], stop_normal[2];
+    for (int side = 0; side < 2; ++side) {
+      stop_point[side] = stop_normal[side] = Vec<D>::Zero();
+      if (quad.backstop.empty()) continue;
+      const auto& b = quad.backstop[k][static_cast<std::size_t>(side)];
+      if (b.normal.squaredNorm() == 0.0) continue;
+      stop_point[side] = from3<D>(pose.to_world(to3<D>(b.point)));
+      stop_normal[side] = from3<D>(Eigen::Vector3d(pose.R * to3<D>(b.normal)));
+    }
     for (int ax = 0; ax < D; ++ax) {
       const int raw = static_cast<int>(std::floor((q[ax] - grid.origin[ax]) / grid.cell));
       if (raw < -1 || raw > grid.dims[ax]) return a;  // no particle within re
@@ -147,9 +155,9 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
         if (d.squaredNorm() > surely_beyond2) continue;
         const double w = kernel_weight(d.norm(), re);
         if (w <= 0.0) continue;
-        const double along = d.dot(nq);
-        const int side = along >= 0.0 ? 0 : 1;
-        if (std::abs(along) >= open[side]) continue;  // beyond the solid: another face's fluid
+        const int side = d.dot(nq) >= 0.0 ? 0 : 1;
+        // Behind the wall's next surface on this side: beyond the solid, another face's fluid.
+        if ((particles.position[j] - stop_point[side]).dot(stop_normal[side]) < 0.0) continue;
         wsum[side] += w;
         psum[side] += w * (particles.pressure[j] - rho * g_apparent.dot(d));
       }

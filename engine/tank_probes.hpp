@@ -15,10 +15,12 @@
 // hydrostatic field. The force on the wall is sum_q area_q (P_-(q) - P_+(q)) n_q, n_q the face
 // normal pointing to the + side; a thin baffle with fluid on both sides gets both. The viscous
 // shear is not included (it is orders of magnitude smaller in sloshing).
-// A side reads only the fluid in front of the wall's next surface along its normal
+// A side does not read the fluid behind the wall's next surface along its normal
 // (limit_to_open_side): a solid wall thinner than re (the wine glass's 3 mm at re = 4.2 mm) would
 // otherwise read the fluid beyond it, through the solid, on its dry face as well as on its wet one,
-// and report the load twice.
+// and report the load twice. "Behind" is judged against that surface's own plane, not as a depth
+// along the normal: in an acute corner the normal meets the other wall of the same tank, and the
+// fluid beside that line, in front of the other wall, is read.
 #include "engine/model.hpp"
 #include "engine/motion.hpp"
 #include "engine/neighbours.hpp"
@@ -45,10 +47,15 @@ struct WallQuadrature {
   std::vector<Vec<D>> point;   // m, body frame
   std::vector<Vec<D>> normal;  // unit face normal, body frame (either orientation; the + side)
   std::vector<double> area;    // m^2 in 3D, m in 2D
-  // m, how far each side (0: along normal, 1: against it) is open before the wall's own next
-  // surface; a particle deeper than that on a side lies beyond the solid and is not read.
-  // Infinite until limit_to_open_side sets it.
-  std::vector<std::array<double, 2>> open_depth;
+  // For each side (0: along normal, 1: against it), the wall's own next surface along that side's
+  // normal within re, as a plane: a point on it (m) and its unit normal facing the quadrature
+  // point (zero: no surface within re). A particle on that side behind the plane is not read.
+  // Empty until limit_to_open_side sets it.
+  struct Backstop {
+    Vec<D> point = Vec<D>::Zero();
+    Vec<D> normal = Vec<D>::Zero();
+  };
+  std::vector<std::array<Backstop, 2>> backstop;
 };
 
 // Points on every triangle (3D, faces F x 3) or segment (2D, faces F x 2) of a wall, about spacing
@@ -56,9 +63,9 @@ struct WallQuadrature {
 template <int D>
 WallQuadrature<D> make_wall_quadrature(const std::vector<double>& vertices, const std::vector<int>& faces, double spacing);
 
-// Sets quadrature.open_depth from the wall's own surfaces (its index, in the same body frame as
+// Sets quadrature.backstop from the wall's own surfaces (its index, in the same body frame as
 // the points): a segment from each point along each side's normal, out to reach (re is enough: no
-// particle farther is read), and the distance to its first crossing.
+// particle farther is read), and the plane of its first crossing.
 template <int D>
 void limit_to_open_side(WallQuadrature<D>& quadrature, const geometry::WallIndex& wall, double reach);
 

@@ -97,13 +97,53 @@ max = [0.3, 0.2, 0.4]
   const scene::Scene sc = scene::load_scene(test::write_temp("load.toml", text));
   scene::Setup<D> s = scene::build_setup<D>(sc);
   const scene::WallMesh& m = s.meshes[0];
-  const auto quad = engine::make_wall_quadrature<D>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
+  auto quad = engine::make_wall_quadrature<D>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
   engine::CellGrid<D> grid;
-  const engine::WallLoad load = engine::wall_load<D>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
   const double weight = s.particles.size() * 1000.0 * std::pow(s.model.l0, D) * 9.81;
-  INFO("load " << load.force.transpose() << ", weight " << weight);
-  CHECK(load.force[D - 1] == Approx(-weight).epsilon(1e-9));
-  for (int a = 0; a < D - 1; ++a) CHECK(std::abs(load.force[a]) < 1e-9 * weight);
+  for (bool limited : {false, true}) {
+    // The limit to each side's open fluid (the run's setting) reads the same inside a box tank.
+    if (limited) engine::limit_to_open_side<D>(quad, s.walls.index(0), s.model.re);
+    const engine::WallLoad load = engine::wall_load<D>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+    INFO("limited " << limited << ": load " << load.force.transpose() << ", weight " << weight);
+    CHECK(load.force[D - 1] == Approx(-weight).epsilon(1e-9));
+    for (int a = 0; a < D - 1; ++a) CHECK(std::abs(load.force[a]) < 1e-9 * weight);
+  }
+}
+
+TEST_CASE("in a tank with acute corners the limit to the open side reads every wet point", "[probes]") {
+  // A triangular 2D tank with 30-degree floor corners: along a floor point's inward normal the
+  // other wall of the tank lies closer than re near each corner, yet the fluid beside that line
+  // is in front of it. A tank with one convex interior has no surface to read through, so the
+  // limited load must equal the unlimited one, point for point.
+  const std::string text = R"(format = 1
+name = "wedge"
+dimension = 2
+[simulation]
+l0 = 0.01
+end_time = 0.1
+[fluid.region]
+kind = "tank"
+fill_height = 0.15
+[[walls]]
+name = "tank"
+shape = "polygon"
+vertices = [[0.0, 0.0], [0.6, 0.0], [0.3, 0.1732]]
+)";
+  const scene::Scene sc = scene::load_scene(test::write_temp("wedge.toml", text));
+  scene::Setup<2> s = scene::build_setup<2>(sc);
+  REQUIRE(s.particles.size() > 100);
+  const scene::WallMesh& m = s.meshes[0];
+  auto quad = engine::make_wall_quadrature<2>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
+  engine::CellGrid<2> grid;
+  const engine::WallLoad plain = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  engine::limit_to_open_side<2>(quad, s.walls.index(0), s.model.re);
+  std::size_t stopped = 0;  // points whose inward normal meets the other wall within re
+  for (const auto& b : quad.backstop) stopped += (b[0].normal.squaredNorm() > 0.0 || b[1].normal.squaredNorm() > 0.0) ? 1 : 0;
+  CHECK(stopped > 0);
+  const engine::WallLoad limited = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  INFO("plain " << plain.force.transpose() << ", limited " << limited.force.transpose() << ", " << stopped << " points with a backstop");
+  CHECK(limited.force == plain.force);
+  CHECK(limited.wetted_area == plain.wetted_area);
 }
 
 TEST_CASE("a solid wall thinner than re carries the load of the fluid on its wet side only", "[probes]") {
