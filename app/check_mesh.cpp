@@ -82,7 +82,7 @@ int check_mesh_command(const CheckMeshFlags& f) {
                 "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
                 r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
                 r.inconsistent_edges, r.signed_volume);
-    // Quantities not computed are null (no fill asked, an open or flipped mesh, no l0).
+    // Quantities not computed are null (no fill asked, a flipped mesh, no l0 for the particle count).
     auto number_or_null = [](double x, bool known) { return known ? fmt::format("{:.9g}", x) : std::string("null"); };
     const bool filled = r.fluid_volume >= 0.0;
     std::printf("  \"fill_height_m\": %s,\n  \"fluid_volume_m3\": %s,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %s,\n",

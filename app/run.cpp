@@ -107,11 +107,17 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     return frame < 0 ? x : s.walls().state(static_cast<std::size_t>(frame)).to_world(x);
   };
   // A pressure probe or wave gauge that no fluid can reach would write NaN in every row: refused
-  // before the run, like fluid outside the tank. Reach: the walls' box at rest, widened by re.
-  geometry::Aabb reach = setup.walls.bounds();
-  reach.min.array() -= re;
-  reach.max.array() += re;
-  if (D == 2) reach.min.z() = -1.0, reach.max.z() = 1.0;
+  // before the run, like fluid outside the tank. Reach: the walls' box (with moving walls, the box
+  // they sweep over the run: a tank may travel to a world-fixed gauge), widened by the probe's
+  // sensing radius.
+  const geometry::Aabb walls_box = setup.any_moving ? setup.swept : setup.walls.bounds();
+  geometry::Aabb reach;
+  auto widen_by = [&](double r) {
+    reach = walls_box;
+    reach.min.array() -= r;
+    reach.max.array() += r;
+    if (D == 2) reach.min.z() = -1.0, reach.max.z() = 1.0;
+  };
   auto initial_world = [&](int frame, const Eigen::Vector3d& x) {
     return frame < 0 ? x : setup.walls.state(static_cast<std::size_t>(frame)).to_world(x);
   };
@@ -134,13 +140,15 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     ProbeSampler<D> ps;
     const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
     if (pd.kind == "pressure" || pd.kind == "wave_gauge") {
+      const double sensing = pd.kind == "pressure" && pd.radius > 0.0 ? pd.radius : re;
+      widen_by(sensing);
       const Eigen::Vector3d a = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.start);
       const Eigen::Vector3d b = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.end);
       if (!segment_meets(a, b))
         throw InputError(fmt::format("{}: probe '{}' lies outside the walls, which span ({:.4g}, {:.4g}{}) to ({:.4g}, {:.4g}{}) m: no "
-                                     "fluid comes within re of it, so it would read NaN in every row; place it in the tank",
-                                     pd.where, pd.name, reach.min.x() + re, reach.min.y() + re, D == 3 ? fmt::format(", {:.4g}", reach.min.z() + re) : "",
-                                     reach.max.x() - re, reach.max.y() - re, D == 3 ? fmt::format(", {:.4g}", reach.max.z() - re) : ""));
+                                     "fluid comes within its sensing radius, so it would read NaN in every row; place it in the tank",
+                                     pd.where, pd.name, walls_box.min.x(), walls_box.min.y(), D == 3 ? fmt::format(", {:.4g}", walls_box.min.z()) : "",
+                                     walls_box.max.x(), walls_box.max.y(), D == 3 ? fmt::format(", {:.4g}", walls_box.max.z()) : ""));
     }
     if (pd.kind == "pressure") {
       const double radius = pd.radius > 0.0 ? pd.radius : re;
@@ -198,15 +206,21 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   engine::Simulation<D> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles), any_moving ? &swept : nullptr);
 
   std::error_code ec;
+  // A run into the folder that holds its scene file (slosh run RUN/scene.toml without --out)
+  // would delete that run's outputs and overwrite the scene it is reading.
+  if (fs::exists(flags.out_dir, ec) && fs::equivalent(fs::path(scene.path).parent_path().empty() ? "." : fs::path(scene.path).parent_path(),
+                                                       flags.out_dir, ec))
+    throw InputError(fmt::format("{}: the run folder {} is the scene's own folder; give another with --out", scene.path, flags.out_dir));
   fs::create_directories(flags.out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", flags.out_dir, ec.message()));
   for (const char* stale : {"summary.json", "probes.csv", "frames.h5", "frames.xdmf"}) fs::remove(fs::path(flags.out_dir) / stale, ec);
   // So are the frames rendered from an earlier run here (slosh render and --render write them as
-  // render/frame-NNNNNN.png): a shorter run would leave the old run's later frames beside its own.
+  // render/frame-NNNNNN.png, and frames.mp4): a shorter run would leave the old run's later frames
+  // beside its own.
   if (const fs::path rendered = fs::path(flags.out_dir) / "render"; fs::is_directory(rendered, ec))
     for (const auto& entry : fs::directory_iterator(rendered, ec)) {
       const std::string file = entry.path().filename().string();
-      if (file.rfind("frame-", 0) == 0 && entry.path().extension() == ".png") fs::remove(entry.path(), ec);
+      if ((file.rfind("frame-", 0) == 0 && entry.path().extension() == ".png") || file == "frames.mp4") fs::remove(entry.path(), ec);
     }
   {
     std::ofstream s(fs::path(flags.out_dir) / "scene.toml");
@@ -264,6 +278,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   while (sim.time() < scene.end_time - kTimeSlack) {
     if (g_stop_requested) { stop_reason = "interrupted by a signal"; break; }
     const engine::StepReport r = sim.step(std::numeric_limits<double>::infinity());
+    if (r.collapsed) {  // the step was refused: nothing of it goes into the statistics
+      stop_reason = r.problem;
+      break;
+    }
     if (flags.trace) std::fprintf(stderr, "TRACE t=%.6f dt=%.3g surf=%zu it=%d coll=%zu fb=%zu guard=%zu/%zu\n", sim.time(), r.dt, r.surface_particles, r.ppe.iterations, r.collisions, r.gradient_fallbacks, r.guard.crossings_stopped, r.guard.pushed_out);
     ppe_iter_sum += r.ppe.iterations;
     ppe_iter_max = std::max(ppe_iter_max, r.ppe.iterations);
@@ -279,7 +297,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     fallbacks_max = std::max(fallbacks_max, r.gradient_fallbacks);
     rebuilds += r.list_rebuilt ? 1 : 0;
     ppe_retries += r.ppe.retried ? 1 : 0;
-    if (r.lost > 0 || r.nonfinite > 0 || r.collapsed) {
+    if (r.lost > 0 || r.nonfinite > 0) {
       lost = r.lost;
       nonfinite = r.nonfinite;
       stop_reason = r.problem;

@@ -123,7 +123,8 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   const double g = gravity.norm();
   // Free-fall speed over the fluid height: the largest speed a gravity-driven flow reaches.
   const double speed_scale = std::sqrt(2.0 * std::max(g, 1e-12) * std::max(fluid_height, m.l0));
-  m.dt_max = options.dt_max > 0.0 ? options.dt_max : options.courant * m.l0 / speed_scale;
+  m.dt_gravity_wave = options.courant * m.l0 / speed_scale;
+  m.dt_max = options.dt_max > 0.0 ? options.dt_max : m.dt_gravity_wave;
   m.av_sound_speed = options.av_sound_speed > 0.0 ? options.av_sound_speed : 10.0 * std::sqrt(g * std::max(fluid_height, m.l0));
   return m;
 }

@@ -25,6 +25,9 @@ struct Model {
   double laplacian_scale = 0;  // 2d / (lambda n0), 1/m^2
   double surface_density = 0;  // number density at a flat lattice surface, l0/2 above the top row (lateral mean)
   double dt_max = 0;     // s
+  // s, C l0 / sqrt(2 g H): the step of the fastest speed a tank's gravity wave reaches, whatever
+  // the scene's own dt_max. The collapsed-step test (kCollapsedDtRatio) is measured against it.
+  double dt_gravity_wave = 0;
   double av_sound_speed = 0;  // m/s
   double fluid_height = 0;    // m, initial fluid height along gravity (for the default bounds)
 };

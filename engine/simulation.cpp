@@ -150,12 +150,12 @@ StepReport Simulation<D>::step(double dt_limit) {
   }
   if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::end_time; }
   report.dt = dt;
-  if (report.bound != DtBound::end_time && !(dt >= kCollapsedDtRatio * model_.dt_max)) {
+  if (vmax > 0.0 && o.courant * model_.l0 / vmax < kCollapsedDtRatio * model_.dt_gravity_wave) {
     report.collapsed = true;
-    report.problem = fmt::format("the time step fell to {:.3g} s ({:.1e} of dt_max = {:.3g} s) in step {} (t = {:.6f} s): the fastest "
-                                 "particle moves at {:.3g} m/s. The state has blown up; look for fluid seeded where it cannot be (a tank "
-                                 "filled to its lid, fluid inside a solid wall) or for a motion the tank cannot follow",
-                                 dt, dt / model_.dt_max, model_.dt_max, steps_ + 1, time_, vmax);
+    report.problem = fmt::format("the time step fell to {:.3g} s ({:.1e} of C l0 / sqrt(2 g H) = {:.3g} s) in step {} (t = {:.6f} s): the "
+                                 "fastest particle moves at {:.3g} m/s. The state has blown up; look for fluid seeded where it cannot be "
+                                 "(a tank filled to its lid, fluid inside a solid wall) or for a motion the tank cannot follow",
+                                 dt, dt / model_.dt_gravity_wave, model_.dt_gravity_wave, steps_ + 1, time_, vmax);
     return report;
   }
 

@@ -31,11 +31,13 @@ struct PhaseTimes {  // s, accumulated over the run
 
 enum class DtBound { courant, maximum, viscous, end_time };
 
-// A time step below this fraction of dt_max means the fastest particle moves 10^4 times faster
-// than the speed dt_max is set from (sqrt(2 g H), or the scene's own dt_max): no flow a tank holds,
-// but a blown-up state (a tank filled to its lid, fluid seeded inside a solid). Such a run would
-// crawl on with ever smaller steps and never reach its end time; it is stopped instead (the
-// runner exits 3 with its output readable up to there).
+// A Courant step below this fraction of Model::dt_gravity_wave (C l0 / sqrt(2 g H)) means the
+// fastest particle moves 10^4 times faster than a tank's gravity wave: no flow a tank holds, but a
+// blown-up state (a tank filled to its lid, fluid seeded inside a solid). Such a run would crawl on
+// with ever smaller steps and never reach its end time; it is stopped instead (the runner exits 3
+// with its output readable up to there). Measured against the gravity-wave step, not dt_max,
+// which a scene may set as it likes; and on the Courant step alone (a viscous step is set by the
+// fluid's viscosity, not by a blow-up).
 inline constexpr double kCollapsedDtRatio = 1e-4;
 
 struct StepReport {
@@ -49,7 +51,7 @@ struct StepReport {
   std::size_t lost = 0;       // particles that left the domain this step
   std::size_t nonfinite = 0;  // particles whose state became NaN or infinite this step
   std::string problem;        // first bad particle, when lost > 0; or why the time step collapsed
-  bool collapsed = false;     // dt fell below kCollapsedDtRatio of dt_max (not for the end time)
+  bool collapsed = false;     // the Courant step fell below kCollapsedDtRatio of dt_gravity_wave: the step was not taken
   bool list_rebuilt = false;  // the Verlet bound forced a second neighbour build in the step
 };
 

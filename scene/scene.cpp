@@ -231,6 +231,8 @@ std::string as_run(Value root, const Scene& scene, const std::filesystem::path& 
       if (motion.is_array()) for (Value& part : motion.as_array()) absolute_file(part);
       else absolute_file(motion);
     }
+  // The name defaults to the file's stem, which in a run folder is "scene": keep the run's.
+  if (root.is_table() && !root.contains("name")) root.as_table()["name"] = fs::path(scene.path).stem().string();
   std::string text = fmt::format("# The scene as run: {}", scene.path);
   for (const std::string& o : scene.overrides) text += fmt::format(" --set {}", o);
   text += "\n# (overrides applied, file paths absolute; the file as written follows as comments)\n";
@@ -406,8 +408,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       // Probes and the vessel region name walls, so a name must say which one.
       for (const WallSpec& other : scene.walls)
         if (other.name == spec.name)
-          throw InputError(fmt::format("{}: walls.{}.name = \"{}\" is taken by an earlier wall ({}); give each wall its own name",
-                                       spec.where, k, spec.name, other.where));
+          throw InputError(fmt::format("{}: walls.{}.name = \"{}\"{} is taken by an earlier wall ({}); give each wall its own name",
+                                       spec.where, k, spec.name, w.has("name") ? "" : " (the default name of an unnamed wall)", other.where));
       scene.walls.push_back(std::move(spec));
       ++k;
     }

@@ -48,5 +48,14 @@ fi
 # must have been made absolute), it repeats the run to the bit, --set values included.
 "$slosh" run "$work/run/scene.toml" --out "$work/again" -q
 cmp -s "$work/run/probes.csv" "$work/again/probes.csv" || { echo "FAIL: a run from RUN/scene.toml differs from the run"; exit 1; }
+# A scene with a mesh file (a relative path in the scenario), at a coarse l0: the rewritten path
+# must find the mesh from the run folder, and the run keeps the scene's name.
+"$slosh" run "$root/scenarios/hard-mesh-coarse-3d.toml" --out "$work/mesh" -q --set simulation.l0=0.04 --set simulation.end_time=0.01
+"$slosh" run "$work/mesh/scene.toml" --out "$work/mesh-again" -q
+cmp -s "$work/mesh/probes.csv" "$work/mesh-again/probes.csv" || { echo "FAIL: a mesh scene run from RUN/scene.toml differs"; exit 1; }
+grep -q '"scene": "hard-mesh-coarse-3d"' "$work/mesh-again/summary.json" || { echo "FAIL: the rerun lost the scene's name"; exit 1; }
+# Running into the scene file's own folder would delete that run: refused.
+if "$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; then echo "FAIL: a run into its scene's folder was accepted"; exit 1; fi
+[ -s "$work/mesh/probes.csv" ] || { echo "FAIL: the refused run deleted the run it was reading"; exit 1; }
 echo "ok   RUN/scene.toml repeats the run"
 echo "ok   run folder contract"

@@ -188,7 +188,7 @@ TEST_CASE("the reference ramp keeps the first step from squeezing the square see
 }
 
 TEST_CASE("a time step that collapses stops the run instead of crawling on", "[engine]") {
-  // One particle at 10^6 m/s asks for dt = C l0 / 10^6 = 2e-9 s, 5e-6 of dt_max: a blown-up state
+  // One particle at 10^6 m/s asks for dt = C l0 / 10^6 = 2e-9 s, 5e-6 of C l0 / sqrt(2 g H): a blown-up state
   // (a tank filled to its lid, fluid seeded in a solid), not a flow. The step is refused with the
   // reason and the state is left as it was, for the runner to write out.
   const scene::Scene sc = scene::load_scene(test::write_temp("collapse.toml", small_tank()));
@@ -202,11 +202,19 @@ TEST_CASE("a time step that collapses stops the run instead of crawling on", "[e
   CHECK(sim.steps() == 0);
   CHECK(sim.time() == 0.0);
   CHECK(sim.particles().position[7] == before);
-  // At the speed bound's edge (dt just above kCollapsedDtRatio of dt_max) the step is taken.
+  // At half that speed (a step twice the bound) the step is taken.
   scene::Setup<2> fast = scene::build_setup<2>(sc);
-  const double v = 0.5 * fast.model.options.courant * fast.model.l0 / (engine::kCollapsedDtRatio * fast.model.dt_max);
+  const double v = 0.5 * fast.model.options.courant * fast.model.l0 / (engine::kCollapsedDtRatio * fast.model.dt_gravity_wave);
   fast.particles.velocity[7] = engine::Vec<2>(v, 0.0);
   engine::Simulation<2> ok(std::move(fast.model), std::move(fast.walls), std::move(fast.particles));
   CHECK_FALSE(ok.step(1e300).collapsed);
   CHECK(ok.steps() == 1);
+  // A scene's own dt_max (here 10^6 s, "no cap") does not move the bound: a splash at 10 m/s
+  // (dt = 2e-4 s, 2e-10 of that dt_max) is a flow, and its step is taken.
+  const scene::Scene uncapped = scene::load_scene(test::write_temp("uncapped.toml", small_tank()), {"simulation.dt_max=1e6"});
+  scene::Setup<2> splash = scene::build_setup<2>(uncapped);
+  splash.particles.velocity[7] = engine::Vec<2>(10.0, 0.0);
+  engine::Simulation<2> wave(std::move(splash.model), std::move(splash.walls), std::move(splash.particles));
+  CHECK_FALSE(wave.step(1e300).collapsed);
+  CHECK(wave.steps() == 1);
 }

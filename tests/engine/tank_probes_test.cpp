@@ -171,6 +171,8 @@ shape = "box"
 min = [-0.1, -0.1]
 max = [0.4, 0.5]
 )";
+  // (The closed "room" after the cup would be a solid body by the tank rule, but a vessel region
+  // seeds the cup's cavity alone: it never asks which closed wall is the tank.)
   const scene::Scene sc = scene::load_scene(test::write_temp("thin.toml", text));
   scene::Setup<2> s = scene::build_setup<2>(sc);
   REQUIRE(s.particles.size() > 100);
