@@ -18,7 +18,8 @@ using Value = toml::value;
 
 std::string where(const Value& v) {
   const toml::source_location loc = v.location();
-  if (loc.line() == 0) return loc.file_name();
+  // A value given by --set is parsed from a one-line text named after it ("--set simulation.l0").
+  if (loc.line() == 0 || loc.file_name().rfind("--set ", 0) == 0) return loc.file_name();
   return fmt::format("{}:{}", loc.file_name(), loc.line());
 }
 
@@ -534,15 +535,30 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   // its keys, and `slosh run` calls that check before it starts.
   if (top.has("render")) top.raw("render");
   top.finish();
+  // Where a dotted key was given (file:line, or the --set that gave it), for the checks made after
+  // parsing; the file alone when the key took its default.
+  auto where_key = [&](const std::string& dotted) {
+    const Value* node = &root;
+    std::stringstream parts(dotted);
+    for (std::string part; std::getline(parts, part, '.');) {
+      if (!node->is_table() || !node->contains(part)) return path;
+      node = &node->as_table().at(part);
+    }
+    return where(*node);
+  };
   try {
     engine::validate(scene.model, scene.fluid);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", path, e.what()));
+    // The engine's messages start with the key ("simulation.l0 = -0.01 is not allowed: ...").
+    const std::string what = e.what();
+    const auto eq = what.find(" = ");
+    throw InputError(fmt::format("{}: {}", eq == std::string::npos ? path : where_key(what.substr(0, eq)), what));
   }
   {
     const auto known = engine::wall_model_names();
     if (std::find(known.begin(), known.end(), scene.model.wall_model) == known.end())
-      throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\" or \"erp\"", path, scene.model.wall_model));
+      throw InputError(fmt::format("{}: simulation.wall_model = \"{}\" is unknown; use \"gstop\" or \"erp\"", where_key("simulation.wall_model"),
+                                   scene.model.wall_model));
   }
   return scene;
 }

@@ -79,11 +79,19 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     const std::string p = test::write_temp("type.toml", replaced(kValid, "l0 = 0.02", "l0 = \"fine\""));
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("type.toml:4") && Catch::Contains("simulation.l0 must be a number"));
   }
-  SECTION("l0 <= 0") {
+  SECTION("l0 <= 0, with its line") {
     for (const char* bad : {"l0 = 0.0", "l0 = -0.01"}) {
       const std::string p = test::write_temp("l0.toml", replaced(kValid, "l0 = 0.02", bad));
-      CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("simulation.l0") && Catch::Contains("positive"));
+      CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("l0.toml:4") && Catch::Contains("simulation.l0") && Catch::Contains("positive"));
     }
+  }
+  SECTION("a value checked after parsing names the line, or the --set that gave it") {
+    const std::string p = test::write_temp("density.toml", replaced(kValid, "density = 1000.0", "density = 0.0"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("density.toml:7") && Catch::Contains("fluid.density = 0 is not allowed"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"model.beta1=2"}),
+                      Catch::StartsWith("--set model.beta1: model.beta1 = 2 is not allowed"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"simulation.wall_model=mirror"}),
+                      Catch::Contains("--set simulation.wall_model") && Catch::Contains("is unknown"));
   }
   SECTION("missing required key") {
     const std::string p = test::write_temp("missing.toml", replaced(kValid, "end_time = 0.1\n", ""));
