@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "render/camera.hpp"
 #include "render/compare.hpp"
 #include "render/image_io.hpp"
 
@@ -241,6 +242,9 @@ int render_command(const RenderCommand& cmd) {
       throw InputError("--mp4: ffmpeg is not on PATH: install it (apt-get install ffmpeg) or leave --mp4 out and join the PNG frames later");
   }
   const RunGeometry geometry = run_geometry(reader, scene, reader.read_frame(0), cmd.quiet);
+  // The camera too (a preset the run's dimension cannot use, a zero up vector, a position on the
+  // target): each frame builds its own, so one built here fails before anything is written.
+  make_camera(options.camera, geometry, options.width, options.height, nullptr);
   if (!cmd.footage_csv.empty()) return compare_command(cmd, reader, geometry, options, footage, rule);
 
   if (!options.range) options.range = data_range(reader, frames, options.field);

@@ -79,6 +79,8 @@ truncate -s $(( $(stat -c %s "$work/cut/frames.h5") / 2 )) "$work/cut/frames.h5"
 expect_error truncated-h5 "frames.h5: cannot be opened as HDF5" "$work/cut/render" "$work/cut"
 expect_error unknown-field "field 'vorticity' is unknown" "$work/run/none" "$work/run" --field vorticity --out "$work/run/none"
 expect_error far-time "no frame near t = 9" "$work/run/none" "$work/run" --times 9 --out "$work/run/none"
+expect_error side-camera-2d "viewed from the front only" "$work/run/side" "$work/run" --camera side --out "$work/run/side"
+[ -e "$work/run/side" ] && { echo "FAIL side-camera-2d: created its output folder"; fail=1; }
 printf 'file,time\nbroken.png,0.02\n' > "$work/shots/bad.csv"
 echo "not a png" > "$work/shots/broken.png"
 expect_error bad-footage "broken.png: is neither PNG nor JPEG" "$work/badcmp" "$work/run" --footage "$work/shots/bad.csv" --out "$work/badcmp"
