@@ -66,6 +66,11 @@ int check_mesh_command(const CheckMeshFlags& f) {
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".stl")
       throw InputError(fmt::format("--repair {}: the repaired mesh is written as binary STL; give it a .stl name", f.repair_out));
+    // Its folder is checked now, not after the report: a report (--json: with its exit status)
+    // followed by a failed write would contradict itself.
+    const std::filesystem::path folder = std::filesystem::path(f.repair_out).parent_path();
+    if (!folder.empty() && !std::filesystem::is_directory(folder))
+      throw InputError(fmt::format("--repair {}: the folder {} does not exist; create it or write elsewhere", f.repair_out, folder.string()));
   }
   const geometry::TriangleMesh mesh = geometry::load_mesh(f.file, f.scale, /*join_vertices=*/false);
   // assimp hands every format over with vertices expanded per face (OBJ included), so a duplicate

@@ -81,6 +81,9 @@ expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
 msg=$("$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.obj" 2>&1); rc=$?
 if [ "$rc" -eq 2 ] && grep -q "give it a .stl name" <<<"$msg" && [ ! -e "$work/fixed.obj" ]; then echo "ok   --repair x.obj refused"
 else echo "FAIL --repair x.obj: exit $rc, $msg"; fail=1; fi
+msg=$("$slosh" check-mesh "$work/inside-out.obj" --json --repair "$work/no-such-folder/fixed.stl" 2>&1); rc=$?
+if [ "$rc" -eq 2 ] && grep -q "does not exist" <<<"$msg" && ! grep -q '"exit_status"' <<<"$msg"; then echo "ok   --repair into a missing folder refused before the report"
+else echo "FAIL --repair into a missing folder: exit $rc, $msg"; fail=1; fi
 # --preview: boundary edges are drawn in red (230, 25, 25), inconsistent ones in orange (255, 140, 0)
 # (app/check_mesh.cpp, the README's colour key); a clean box has neither.
 count_color() {  # png, r, g, b: how many pixels have exactly that colour
