@@ -111,17 +111,15 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   // they sweep over the run: a tank may travel to a world-fixed gauge), widened by the probe's
   // sensing radius.
   const geometry::Aabb walls_box = setup.any_moving ? setup.swept : setup.walls.bounds();
-  geometry::Aabb reach;
-  auto widen_by = [&](double r) {
-    reach = walls_box;
-    reach.min.array() -= r;
-    reach.max.array() += r;
-    if (D == 2) reach.min.z() = -1.0, reach.max.z() = 1.0;
-  };
   auto initial_world = [&](int frame, const Eigen::Vector3d& x) {
     return frame < 0 ? x : setup.walls.state(static_cast<std::size_t>(frame)).to_world(x);
   };
-  auto segment_meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {  // slab test against reach
+  // Whether the segment a-b meets walls_box widened by r (a slab test; 2D ignores z).
+  auto segment_meets = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
+    geometry::Aabb reach = walls_box;
+    reach.min.array() -= r;
+    reach.max.array() += r;
+    if (D == 2) reach.min.z() = -1.0, reach.max.z() = 1.0;
     double t0 = 0.0, t1 = 1.0;
     for (int ax = 0; ax < 3; ++ax) {
       const double d = b[ax] - a[ax];
@@ -141,10 +139,9 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
     if (pd.kind == "pressure" || pd.kind == "wave_gauge") {
       const double sensing = pd.kind == "pressure" && pd.radius > 0.0 ? pd.radius : re;
-      widen_by(sensing);
       const Eigen::Vector3d a = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.start);
       const Eigen::Vector3d b = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.end);
-      if (!segment_meets(a, b))
+      if (!segment_meets(a, b, sensing))
         throw InputError(fmt::format("{}: probe '{}' lies outside the walls, which span ({:.4g}, {:.4g}{}) to ({:.4g}, {:.4g}{}) m: no "
                                      "fluid comes within its sensing radius, so it would read NaN in every row; place it in the tank",
                                      pd.where, pd.name, walls_box.min.x(), walls_box.min.y(), D == 3 ? fmt::format(", {:.4g}", walls_box.min.z()) : "",

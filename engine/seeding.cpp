@@ -49,11 +49,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
       if (!walls.is_closed(w)) continue;
       const geometry::Aabb body = walls.index(w).bounds();
       double top = -1e300;
-      for (int corner = 0; corner < 8; ++corner) {
-        const Eigen::Vector3d c((corner & 1) ? body.max.x() : body.min.x(), (corner & 2) ? body.max.y() : body.min.y(),
-                                (corner & 4) ? body.max.z() : body.min.z());
-        top = std::max(top, up.dot(from3<D>(walls.state(w).to_world(c))));
-      }
+      for (int corner = 0; corner < 8; ++corner) top = std::max(top, up.dot(from3<D>(walls.state(w).to_world(body.corner(corner)))));
       const double lowest = std::min(region.level_at(lo[0]), region.level_at(hi[0]));
       if (lowest >= top)
         throw InputError(fmt::format("fluid.region.fill_height = {:.4g} m reaches the top of the tank '{}' ({:.4g} m): a closed tank "

@@ -82,7 +82,7 @@ void WallSet<D>::set_time(double t) {
     const geometry::Aabb b = w.index->bounds();
     double largest = 0.0;
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+      const Eigen::Vector3d x = b.corner(c);
       largest = std::max(largest, (w.state.to_world(x) - w.previous.to_world(x)).norm());
     }
     travel_ += largest;
@@ -154,7 +154,7 @@ geometry::Aabb WallSet<D>::bounds() const {
   for (const Wall& w : walls_) {
     const geometry::Aabb b = w.index->bounds();
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+      const Eigen::Vector3d x = b.corner(c);
       box.extend(w.motion ? w.state.to_world(x) : x);
     }
   }

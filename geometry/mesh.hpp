@@ -20,6 +20,8 @@ struct Aabb {
   Vec3 max = Vec3::Constant(-1e300);
   void extend(const Vec3& p) { min = min.cwiseMin(p); max = max.cwiseMax(p); }
   bool is_empty() const { return (min.array() > max.array()).any(); }
+  // Corner k in [0, 8): bit a of k picks max (set) or min along axis a.
+  Vec3 corner(int k) const { return Vec3((k & 1) ? max.x() : min.x(), (k & 2) ? max.y() : min.y(), (k & 4) ? max.z() : min.z()); }
 };
 
 struct TriangleMesh {

@@ -48,6 +48,13 @@ double Camera::pixels_per_metre_at_unit_depth() const {
   return 0.5 * height / std::tan(0.5 * fov_deg * std::numbers::pi / 180.0);
 }
 
+void check_camera_preset(const std::string& preset, int dimension, const std::string& subject) {
+  if (preset != "front" && preset != "side" && preset != "top" && preset != "iso")
+    throw InputError(fmt::format("{} is unknown (choose front, side, top or iso)", subject));
+  if (dimension == 2 && preset != "front")
+    throw InputError(fmt::format("{}: a 2D run is viewed from the front only (use preset = \"front\" or give position and target)", subject));
+}
+
 Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, int width, int height, const double* pose) {
   if (width < 1 || height < 1) throw InputError(fmt::format("image size {} x {}: both must be at least 1 px", width, height));
   if (!(options.fov_deg > 0.0 && options.fov_deg < 179.0))
@@ -55,13 +62,11 @@ Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, in
   const Eigen::Vector3d lo(geometry.bounds_min.data()), hi(geometry.bounds_max.data());
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   std::string preset = options.preset.empty() ? (geometry.dimension == 2 ? "front" : "iso") : options.preset;
+  check_camera_preset(preset, geometry.dimension, fmt::format("camera preset '{}'", preset));
 
   // Direction of view and up for the preset.
   Eigen::Vector3d dir, up;
   if (geometry.dimension == 2) {
-    if (preset != "front")
-      throw InputError(fmt::format("camera preset '{}': a 2D run is viewed from the front only (use preset = \"front\" "
-                                   "or give position and target)", preset));
     dir = Eigen::Vector3d(0, 0, -1);
     up = Eigen::Vector3d::UnitY();
   } else if (preset == "front") {
@@ -70,10 +75,8 @@ Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, in
     dir = Eigen::Vector3d(-1, 0, 0), up = Eigen::Vector3d::UnitZ();
   } else if (preset == "top") {
     dir = Eigen::Vector3d(0, 0, -1), up = Eigen::Vector3d::UnitY();
-  } else if (preset == "iso") {
+  } else {  // iso (check_camera_preset knows no other)
     dir = Eigen::Vector3d(-1, 1, -1).normalized(), up = Eigen::Vector3d::UnitZ();
-  } else {
-    throw InputError(fmt::format("camera preset '{}' is unknown (choose front, side, top or iso)", preset));
   }
 
   // Fit: every corner c of the bounds, at lateral offsets (x, y) and depth z beyond the centre,

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include <optional>
+#include <string>
 
 namespace slosh::render {
 
@@ -24,6 +25,10 @@ struct Camera {
   std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& world) const;
   double pixels_per_metre_at_unit_depth() const;  // height / (2 tan(fov / 2))
 };
+
+// Refuses a preset that is unknown, or that a run of this dimension cannot use (2D: "front" only).
+// subject: how messages name it, e.g. "camera preset 'side'".
+void check_camera_preset(const std::string& preset, int dimension, const std::string& subject);
 
 // The camera for one frame. Given position/target/up replace the preset's; the preset's distance
 // fits the bounds (with margins of 10 % vertically and 50 % horizontally); near and far enclose the bounds.

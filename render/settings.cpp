@@ -3,6 +3,7 @@
 #include "render/commands.hpp"
 
 #include "core/error.hpp"
+#include "render/camera.hpp"
 
 #include <toml.hpp>
 
@@ -119,11 +120,7 @@ SceneRender from_root(const toml::value& root, const std::string& path) {
         // Checked here, against the scene's dimension, so that `slosh run --render` refuses a
         // camera it cannot use before it runs (make_camera checks the same again).
         s.preset = string(v, name, path);
-        if (*s.preset != "front" && *s.preset != "side" && *s.preset != "top" && *s.preset != "iso")
-          throw InputError(fmt::format("{}: {} = '{}' is unknown (choose front, side, top or iso)", where(v, path), name, *s.preset));
-        if (out.dimension == 2 && *s.preset != "front")
-          throw InputError(fmt::format("{}: {} = '{}': a 2D run is viewed from the front only (use preset = \"front\" or give "
-                                       "position and target)", where(v, path), name, *s.preset));
+        check_camera_preset(*s.preset, out.dimension, fmt::format("{}: {} = '{}'", where(v, path), name, *s.preset));
       }
       if (key == "ride_with") {
         s.ride_with = string(v, name, path);

@@ -80,7 +80,7 @@ Setup<D> build_setup(const Scene& scene) {
                                        std::acos(std::clamp(st.R(2, 2), -1.0, 1.0)) * 180.0 / M_PI));
         const geometry::Aabb b = setup.walls.index(k).bounds();
         for (int c = 0; c < 8; ++c) {
-          const Eigen::Vector3d x((c & 1) ? b.max.x() : b.min.x(), (c & 2) ? b.max.y() : b.min.y(), (c & 4) ? b.max.z() : b.min.z());
+          const Eigen::Vector3d x = b.corner(c);
           setup.swept.extend(st.to_world(x));
           if (s > 0) step_move = std::max(step_move, (st.to_world(x) - last[k].to_world(x)).norm());
         }

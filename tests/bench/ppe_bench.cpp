@@ -46,13 +46,19 @@ engine::PpeResult solve_once(const WaterBlock<D>& b, const engine::Model<D>& mod
                       nullptr, nullptr, pressure);
 }
 
+// The block's model set to assemble the PPE and stop (CG with Jacobi, accepting the guess).
 template <int D>
-void ppe_assembly(benchmark::State& state, std::size_t particles, int threads) {
-  const WaterBlock<D>& b = water_block<D>(particles, Stage::operators);
-  engine::Model<D> model = b.model;
+engine::Model<D> assembly_only(engine::Model<D> model) {
   model.options.solver = PpeSolver::cg;
   model.options.preconditioner = Preconditioner::jacobi;
   model.options.ppe_tolerance = kAssemblyOnlyTolerance;
+  return model;
+}
+
+template <int D>
+void ppe_assembly(benchmark::State& state, std::size_t particles, int threads) {
+  const WaterBlock<D>& b = water_block<D>(particles, Stage::operators);
+  const engine::Model<D> model = assembly_only(b.model);
   engine::PressureSolver<D> solver;
   std::vector<double> pressure(b.pressure.size());
   solve_once(b, model, solver, pressure);  // sizes the matrix once
@@ -142,13 +148,10 @@ constexpr double kOperatorAgreement = 1e-12;  // of max |A x|: the two sum the s
 template <int D>
 void ppe_operator(benchmark::State& state, bool matrix_free, std::size_t particles, int threads) {
   const WaterBlock<D>& b = water_block<D>(particles, Stage::operators);
-  engine::Model<D> model = b.model;
-  model.options.solver = PpeSolver::cg;
-  model.options.preconditioner = Preconditioner::jacobi;
-  model.options.ppe_tolerance = kAssemblyOnlyTolerance;
+  const engine::Model<D> model = assembly_only(b.model);
   engine::PressureSolver<D> solver;
   std::vector<double> pressure(b.pressure.size());
-  solve_once(b, model, solver, pressure);
+  solve_once(b, model, solver, pressure);  // assembles the system
   const auto& A = solver.matrix();
   const std::vector<int>& particle_of = solver.unknown_particles();
   const std::size_t m = particle_of.size();

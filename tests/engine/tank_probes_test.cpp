@@ -32,6 +32,19 @@ max = [0.3, 0.4]
 )" + extra;
 }
 
+// A 2D scene's fluid at t = 0 and the quadrature of its first wall, for the load tests below.
+struct LoadCase {
+  scene::Setup<2> setup;
+  engine::WallQuadrature<2> quad;
+  engine::CellGrid<2> grid;
+  LoadCase(const std::string& file, const std::string& text)
+      : setup(scene::build_setup<2>(scene::load_scene(test::write_temp(file, text)))),
+        quad(engine::make_wall_quadrature<2>(setup.meshes[0].vertices, setup.meshes[0].faces,
+                                             engine::kForceQuadratureSpacing * setup.model.l0)) {}
+  void limit() { engine::limit_to_open_side<2>(quad, setup.walls.index(0), setup.model.re); }
+  engine::WallLoad load() { return engine::wall_load<2>(setup.particles, setup.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid); }
+};
+
 }  // namespace
 
 TEST_CASE("wave gauge reads a flat surface at the fill height, not at the top particle centres", "[probes]") {
@@ -129,18 +142,14 @@ name = "tank"
 shape = "polygon"
 vertices = [[0.0, 0.0], [0.6, 0.0], [0.3, 0.1732]]
 )";
-  const scene::Scene sc = scene::load_scene(test::write_temp("wedge.toml", text));
-  scene::Setup<2> s = scene::build_setup<2>(sc);
-  REQUIRE(s.particles.size() > 100);
-  const scene::WallMesh& m = s.meshes[0];
-  auto quad = engine::make_wall_quadrature<2>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
-  engine::CellGrid<2> grid;
-  const engine::WallLoad plain = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
-  engine::limit_to_open_side<2>(quad, s.walls.index(0), s.model.re);
+  LoadCase c("wedge.toml", text);
+  REQUIRE(c.setup.particles.size() > 100);
+  const engine::WallLoad plain = c.load();
+  c.limit();
   std::size_t stopped = 0;  // points whose inward normal meets the other wall within re
-  for (const auto& b : quad.backstop) stopped += (b[0].normal.squaredNorm() > 0.0 || b[1].normal.squaredNorm() > 0.0) ? 1 : 0;
+  for (const auto& b : c.quad.backstop) stopped += (b[0].normal.squaredNorm() > 0.0 || b[1].normal.squaredNorm() > 0.0) ? 1 : 0;
   CHECK(stopped > 0);
-  const engine::WallLoad limited = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  const engine::WallLoad limited = c.load();
   INFO("plain " << plain.force.transpose() << ", limited " << limited.force.transpose() << ", " << stopped << " points with a backstop");
   CHECK(limited.force == plain.force);
   CHECK(limited.wetted_area == plain.wetted_area);
@@ -173,23 +182,19 @@ max = [0.4, 0.5]
 )";
   // (The closed "room" after the cup would be a solid body by the tank rule, but a vessel region
   // seeds the cup's cavity alone: it never asks which closed wall is the tank.)
-  const scene::Scene sc = scene::load_scene(test::write_temp("thin.toml", text));
-  scene::Setup<2> s = scene::build_setup<2>(sc);
-  REQUIRE(s.particles.size() > 100);
-  const scene::WallMesh& m = s.meshes[0];
-  auto quad = engine::make_wall_quadrature<2>(m.vertices, m.faces, engine::kForceQuadratureSpacing * s.model.l0);
-  engine::CellGrid<2> grid;
+  LoadCase c("thin.toml", text);
+  REQUIRE(c.setup.particles.size() > 100);
   // The initial pressure is rho g (H - y), H the seeded surface, so the wet faces carry rho g (H -
   // floor) over the cavity's 0.27 m floor, and the walls' sideways loads cancel. (Not the particles'
   // weight: the cavity does not start on the seeding lattice, which holds 3 % more particles.)
   const double floor = 0.015, width = 0.27;
-  const double wet_load = 1000.0 * 9.81 * (s.free_surface_level - floor) * width;
+  const double wet_load = 1000.0 * 9.81 * (c.setup.free_surface_level - floor) * width;
   // Without the limit: the case does put the dry faces within re of the water.
-  const engine::WallLoad through = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  const engine::WallLoad through = c.load();
   INFO("read through the solid: " << through.force.transpose() << ", wet faces " << wet_load);
   CHECK(-through.force.y() > 1.5 * wet_load);
-  engine::limit_to_open_side<2>(quad, s.walls.index(0), s.model.re);
-  const engine::WallLoad load = engine::wall_load<2>(s.particles, s.model, quad, engine::RigidState{}, Eigen::Vector3d::Zero(), grid);
+  c.limit();
+  const engine::WallLoad load = c.load();
   INFO("wet side only: " << load.force.transpose());
   CHECK(load.force.y() == Approx(-wet_load).epsilon(1e-9));
   CHECK(std::abs(load.force.x()) < 1e-9 * wet_load);
