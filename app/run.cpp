@@ -272,9 +272,11 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   double last_progress = 0.0;
   const bool tty = isatty(fileno(stderr));
 
+  // A step no longer than the probe and frame intervals: each interval gets its sample and frame.
+  const double output_step = std::min(scene.probe_interval, scene.frame_interval);
   while (sim.time() < scene.end_time - kTimeSlack) {
     if (g_stop_requested) { stop_reason = "interrupted by a signal"; break; }
-    const engine::StepReport r = sim.step(std::numeric_limits<double>::infinity());
+    const engine::StepReport r = sim.step(output_step);
     if (r.collapsed) {  // the step was refused: nothing of it goes into the statistics
       stop_reason = r.problem;
       break;
@@ -363,7 +365,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("ppe_retried_steps", std::to_string(ppe_retries));
   field("dt_min_s", json_number(sim.steps() ? dt_min : 0.0));
   field("dt_max_s", json_number(dt_max_seen));
-  field("dt_bound_steps", fmt::format("{{\"courant\": {}, \"maximum\": {}, \"viscous\": {}, \"end_time\": {}}}", bound_count[0], bound_count[1], bound_count[2], bound_count[3]));
+  field("dt_bound_steps", fmt::format("{{\"courant\": {}, \"maximum\": {}, \"viscous\": {}, \"output\": {}}}", bound_count[0], bound_count[1], bound_count[2], bound_count[3]));
   field("initial_pressure", json_string(scene.initial_pressure == engine::InitialPressure::hydrostatic ? "hydrostatic" : "zero"));
   field("free_surface_level_m", json_number(free_surface_level));
   field("guard", fmt::format("{{\"crossings_stopped\": {}, \"pushed_out\": {}, \"reverted\": {}}}", guard.crossings_stopped, guard.pushed_out, guard.reverted));

@@ -1,5 +1,6 @@
 #include "engine/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slosh::engine {
@@ -124,7 +125,12 @@ Model<D> compile_model(const ModelOptions& options, const FluidOptions& fluid, c
   // Free-fall speed over the fluid height: the largest speed a gravity-driven flow reaches.
   const double speed_scale = std::sqrt(2.0 * std::max(g, 1e-12) * std::max(fluid_height, m.l0));
   m.dt_gravity_wave = options.courant * m.l0 / speed_scale;
-  m.dt_max = options.dt_max > 0.0 ? options.dt_max : m.dt_gravity_wave;
+  // A scene's dt_max can only lower the step: above the gravity-wave step a tank near rest (where
+  // the Courant bound, set by the speed, does not act) loses its pressures (2D tank at rest,
+  // l0 = 0.02 m, 1 s: 3.5x that step swung the bottom probe between -563 and 10,811 Pa, rho g h
+  // being 3,924 Pa; 7,000x took one step past the end time with the water on the lid). The scene
+  // reader warns when it asks for more (scene/build.cpp).
+  m.dt_max = options.dt_max > 0.0 ? std::min(options.dt_max, m.dt_gravity_wave) : m.dt_gravity_wave;
   m.av_sound_speed = options.av_sound_speed > 0.0 ? options.av_sound_speed : 10.0 * std::sqrt(g * std::max(fluid_height, m.l0));
   return m;
 }

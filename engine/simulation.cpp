@@ -148,7 +148,7 @@ StepReport Simulation<D>::step(double dt_limit) {
     dt = o.viscous_dt_ratio * model_.l0 * model_.l0 / nu;
     report.bound = DtBound::viscous;
   }
-  if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::end_time; }
+  if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::output; }
   report.dt = dt;
   if (vmax > 0.0 && o.courant * model_.l0 / vmax < kCollapsedDtRatio * model_.dt_gravity_wave) {
     report.collapsed = true;

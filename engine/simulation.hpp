@@ -29,7 +29,10 @@ struct PhaseTimes {  // s, accumulated over the run
   }
 };
 
-enum class DtBound { courant, maximum, viscous, end_time };
+// What set a step: the Courant condition, Model::dt_max, the viscous bound, or the caller's limit
+// (the runner's output intervals: a step no longer than the probe and frame intervals, so each
+// interval has its sample).
+enum class DtBound { courant, maximum, viscous, output };
 
 // A Courant step below this fraction of Model::dt_gravity_wave (C l0 / sqrt(2 g H)) means the
 // fastest particle moves 10^4 times faster than a tank's gravity wave: no flow a tank holds, but a
@@ -61,8 +64,9 @@ class Simulation {
   // swept: the box that moving walls sweep over the run (the domain covers it); null for walls at rest.
   Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> particles, const geometry::Aabb* swept = nullptr);
 
-  // Advances by one step of at most dt_limit (s). The runner does not shorten the last step to
-  // land on the end time: the number-density source scales as 1/dt^2, so a short step spikes P.
+  // Advances by one step of at most dt_limit (s; the runner passes its output intervals). The
+  // runner does not shorten the last step to land on the end time: the number-density source
+  // scales as 1/dt^2, so a short step spikes P.
   StepReport step(double dt_limit);
 
   double time() const { return time_; }

@@ -108,6 +108,17 @@ Setup<D> build_setup(const Scene& scene) {
   for (const Vec<D>& p : points) lowest = std::min(lowest, up.dot(p));
   const double height = setup.free_surface_level - (lowest - 0.5 * scene.model.l0);
   setup.model = engine::compile_model<D>(scene.model, scene.fluid, gravity, height);
+  // A dt_max above the gravity-wave step cannot raise the step (engine/model.cpp says why): say so,
+  // rather than let the scene seem to run with the step it asked for.
+  if (scene.model.dt_max > setup.model.dt_gravity_wave)
+    setup.warnings.push_back(fmt::format("{}: simulation.dt_max = {} s is above the stable step C l0 / sqrt(2 g H) = {:.3g} s (l0 = {} m, "
+                                         "fluid height {:.3g} m); the step stays at or below that bound (model.courant scales it)",
+                                         scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
+                                         setup.model.dt_gravity_wave, scene.model.l0, height));
+  for (double t : scene.frame_times)
+    if (t > scene.end_time)
+      setup.warnings.push_back(fmt::format("{}: output.frame_times: {} s is after end_time = {} s, so no frame is written for it",
+                                           scene.path, t, scene.end_time));
   // Fewer particles than one full kernel neighbourhood (N0 + 1: 13 in 2D, 33 in 3D at re = 2.1
   // l0) is no continuum: no particle has its full support, so the pressures and loads say
   // little. Such a run is allowed (a smoke test), with a word.

@@ -312,6 +312,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (!(scene.end_time > 0.0) || !std::isfinite(scene.end_time))
       throw InputError(fmt::format("{}: simulation.end_time = {} must be a positive time in seconds", where(s.raw("end_time")), scene.end_time));
     scene.model.dt_max = s.number("dt_max", 0.0);
+    if (s.has("dt_max")) scene.dt_max_where = where(s.raw("dt_max"));
     scene.model.wall_model = s.string("wall_model", "gstop");
     if (s.has("gravity")) scene.gravity = vec3(s.numbers("gravity", d));
     else scene.gravity = d == 2 ? Eigen::Vector3d(0, -9.81, 0) : Eigen::Vector3d(0, 0, -9.81);
@@ -472,6 +473,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (top.has("output")) {
     Reader out(top.raw("output"), "output", path);
     scene.frame_interval = out.number("frame_interval", scene.frame_interval);
+    if (!(scene.frame_interval > 0.0))
+      throw InputError(fmt::format("{}: output.frame_interval = {} must be a positive time in seconds", where(out.raw("frame_interval")), scene.frame_interval));
     if (out.has("frame_times")) {
       const Value& v = out.raw("frame_times");
       if (!v.is_array()) throw InputError(fmt::format("{}: output.frame_times must be an array of times in seconds", where(v)));
@@ -481,10 +484,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       std::sort(scene.frame_times.begin(), scene.frame_times.end());
     }
     scene.probe_interval = out.number("probe_interval", scene.probe_interval);
+    if (!(scene.probe_interval > 0.0))
+      throw InputError(fmt::format("{}: output.probe_interval = {} must be a positive time in seconds", where(out.raw("probe_interval")), scene.probe_interval));
     out.finish();
   }
-  if (!(scene.frame_interval > 0.0) || !(scene.probe_interval > 0.0))
-    throw InputError(fmt::format("{}: output.frame_interval and output.probe_interval must be positive times in seconds", path));
   // [[probes]]
   if (top.has("probes")) {
     if (!top.raw("probes").is_array()) throw InputError(fmt::format("{}: probes must be written as [[probes]] tables", path));

@@ -45,6 +45,7 @@ struct Scene {
   double frame_interval = 0.1;  // s between HDF5 frames
   std::vector<double> frame_times;  // s, extra frames at these times (the first step at or past each), sorted
   double probe_interval = 0.01;  // s between probe rows
+  std::string dt_max_where;      // where simulation.dt_max was given (file:line or --set), empty when not
   std::vector<WallSpec> walls;
   std::vector<engine::ProbeDefinition> probes;
   std::vector<std::string> overrides;  // the --set arguments applied, in order

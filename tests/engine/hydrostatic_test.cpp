@@ -5,6 +5,7 @@
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <cmath>
 
@@ -217,4 +218,27 @@ TEST_CASE("a time step that collapses stops the run instead of crawling on", "[e
   engine::Simulation<2> wave(std::move(splash.model), std::move(splash.walls), std::move(splash.particles));
   CHECK_FALSE(wave.step(1e300).collapsed);
   CHECK(wave.steps() == 1);
+}
+
+TEST_CASE("a scene's dt_max only lowers the step, and a step never outlasts the output intervals", "[engine]") {
+  // Above the gravity-wave step the tank at rest loses its pressures (engine/model.cpp): a larger
+  // dt_max is held to that step, with a warning naming where it was given.
+  const scene::Scene big = scene::load_scene(test::write_temp("bigstep.toml", small_tank()), {"simulation.dt_max=10"});
+  scene::Setup<2> setup = scene::build_setup<2>(big);
+  CHECK(setup.model.dt_max == setup.model.dt_gravity_wave);
+  REQUIRE(setup.warnings.size() == 1);
+  CHECK_THAT(setup.warnings[0], Catch::StartsWith("--set simulation.dt_max") && Catch::Contains("above the stable step"));
+  // Below it, the scene's value is the cap, with no word.
+  const double lower = 0.5 * setup.model.dt_gravity_wave;
+  const scene::Scene small = scene::load_scene(test::write_temp("smallstep.toml", small_tank()), {fmt::format("simulation.dt_max={}", lower)});
+  scene::Setup<2> capped = scene::build_setup<2>(small);
+  CHECK(capped.model.dt_max == lower);
+  CHECK(capped.warnings.empty());
+  // The caller's limit (the runner passes its probe and frame intervals) bounds the step and says so.
+  engine::Simulation<2> sim(std::move(capped.model), std::move(capped.walls), std::move(capped.particles));
+  const double interval = 0.25 * lower;
+  const engine::StepReport r = sim.step(interval);
+  CHECK(r.dt == interval);
+  CHECK(r.bound == engine::DtBound::output);
+  CHECK(sim.step(1e300).bound == engine::DtBound::maximum);
 }

@@ -111,6 +111,19 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     const std::string p = test::write_temp("beta.toml", kValid + "[model]\nbeta1 = 1.5\n");
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("model.beta1"));
   }
+  SECTION("an output interval of 0 names its key and line, or its --set") {
+    const std::string p = test::write_temp("interval.toml", kValid + "[output]\nframe_interval = 0.05\nprobe_interval = 0.0\n");
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::StartsWith(p + ":21: output.probe_interval = 0 must be a positive time"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"output.frame_interval=0"}),
+                      Catch::StartsWith("--set output.frame_interval: output.frame_interval = 0"));
+  }
+}
+
+TEST_CASE("frame times after the end time are named in a warning", "[scene]") {
+  const scene::Scene sc = scene::load_scene(test::write_temp("late.toml", kValid + "[output]\nframe_times = [0.05, 5.0]\n"));
+  const scene::Setup<2> setup = scene::build_setup<2>(sc);
+  REQUIRE(setup.warnings.size() == 1);
+  CHECK_THAT(setup.warnings[0], Catch::Contains("output.frame_times: 5 s is after end_time = 0.1 s"));
 }
 
 TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene]") {
