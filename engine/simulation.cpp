@@ -34,6 +34,13 @@ Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> parti
   }
   contacts_.invalidate();
   query_walls(particles_.position);
+  // The initial state's number density and free surface, as a step computes them, so that the
+  // state at t = 0 (the run's first frame) carries its surface flags. The step recomputes both
+  // before reading them: the run is the same.
+  build_neighbours();
+  wall_model_->build(model_, walls_, particles_.position, particles_.velocity, list_, contacts_, virtual_);
+  number_density(model_, particles_.position, list_, &virtual_, particles_.number_density, count_);
+  free_surface(model_, particles_.position, list_, &virtual_, &contacts_, particles_.number_density, count_, particles_.is_surface);
 }
 
 template <int D>

@@ -5,6 +5,9 @@
 #include "geometry/mesh_check.hpp"
 #include "geometry/wall_index.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -115,10 +118,14 @@ Setup<D> build_setup(const Scene& scene) {
                                          "fluid height {:.3g} m); the step stays at or below that bound (model.courant scales it)",
                                          scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
                                          setup.model.dt_gravity_wave, scene.model.l0, height));
-  for (double t : scene.frame_times)
-    if (t > scene.end_time)
-      setup.warnings.push_back(fmt::format("{}: output.frame_times: {} s is after end_time = {} s, so no frame is written for it",
-                                           scene.path, t, scene.end_time));
+  {
+    std::vector<double> late;
+    for (double t : scene.frame_times)
+      if (t > scene.end_time) late.push_back(t);
+    if (!late.empty())
+      setup.warnings.push_back(fmt::format("{}: output.frame_times after end_time = {} s get no frame: {} s", scene.path, scene.end_time,
+                                           fmt::join(late, ", ")));
+  }
   // Fewer particles than one full kernel neighbourhood (N0 + 1: 13 in 2D, 33 in 3D at re = 2.1
   // l0) is no continuum: no particle has its full support, so the pressures and loads say
   // little. Such a run is allowed (a smoke test), with a word.

@@ -242,3 +242,22 @@ TEST_CASE("a scene's dt_max only lowers the step, and a step never outlasts the 
   CHECK(r.bound == engine::DtBound::output);
   CHECK(sim.step(1e300).bound == engine::DtBound::maximum);
 }
+
+TEST_CASE("the initial state carries its free surface, as the first step finds it", "[engine]") {
+  // The run's first frame is the state at t = 0: its surface flags must be set before any step
+  // (they were all 0), and be those the first step computes from the same lattice.
+  const scene::Scene sc = scene::load_scene(test::write_temp("initial-surface.toml", small_tank()));
+  scene::Setup<2> setup = scene::build_setup<2>(sc);
+  engine::Simulation<2> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles));
+  const auto& p = sim.particles();
+  double top = -1e300;
+  for (const auto& x : p.position) top = std::max(top, x.y());
+  const double l0 = sim.model().l0;
+  std::size_t flagged = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    flagged += p.is_surface[i];
+    if (p.position[i].y() > top - 0.5 * l0) CHECK(p.is_surface[i] == 1);    // the top row
+    if (p.position[i].y() < top - 3.0 * l0) CHECK(p.is_surface[i] == 0);    // the bulk, walls included
+  }
+  CHECK(sim.step(1e300).surface_particles == flagged);
+}

@@ -123,7 +123,7 @@ TEST_CASE("frame times after the end time are named in a warning", "[scene]") {
   const scene::Scene sc = scene::load_scene(test::write_temp("late.toml", kValid + "[output]\nframe_times = [0.05, 5.0]\n"));
   const scene::Setup<2> setup = scene::build_setup<2>(sc);
   REQUIRE(setup.warnings.size() == 1);
-  CHECK_THAT(setup.warnings[0], Catch::Contains("output.frame_times: 5 s is after end_time = 0.1 s"));
+  CHECK_THAT(setup.warnings[0], Catch::Contains("output.frame_times after end_time = 0.1 s get no frame: 5 s"));
 }
 
 TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene]") {
