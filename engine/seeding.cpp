@@ -21,6 +21,10 @@ constexpr int kCellSamples = 4;
 // A lattice point this close to a wall (fraction of l0) lies on it, to round-off.
 constexpr double kOnWallRatio = 1e-9;
 constexpr double kSeedMinClearance = 0.25;  // fraction of l0
+// An axis counts as across gravity (the lattice is centred along it) when the up direction's
+// component along it is at most this: every horizontal axis of an axis-aligned gravity, and none
+// that gravity has a real share of.
+constexpr double kAcrossGravity = 1e-6;
 }  // namespace
 
 template <int D>
@@ -80,6 +84,28 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   }
   Eigen::Matrix<long, D, 1> cells;
   for (int a = 0; a < D; ++a) cells[a] = static_cast<long>(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9));
+  // Across gravity the lattice is centred in the region: its first points sit l0/2 from the lower
+  // faces, and the last one that keeps l0/2 from the upper faces may sit up to 1.5 l0 from them; the
+  // lattice moves by half the difference, so both sides get the same gap. A tank at rest whose width
+  // is not a multiple of l0 otherwise starts lopsided and sloshes: the 0.5 m tank at l0 = 0.03 m
+  // had gaps of 0.015 and 0.035 m, and reached 0.075 m/s rms and a 70 N/m side load within 1 s.
+  // Along gravity the first row stays l0/2 above the floor (the fill height sets the top).
+  Vec<D> shift = Vec<D>::Zero();
+  for (int a = 0; a < D; ++a) {
+    if (std::abs(up[a]) > kAcrossGravity) continue;
+    double first = 1e300, last = -1e300;
+    for (const Vec<D>& f : basis) {
+      const double lowest = f[a] * cell_size[a];
+      // The last point of this sublattice that keeps l0/2 (less the slack) from the upper face.
+      const double room = hi[a] - lo[a] - 0.5 * l0 * (1.0 - kSeedClearanceSlack) - lowest;
+      if (room < 0.0) continue;
+      first = std::min(first, lowest);
+      last = std::max(last, lowest + std::floor(room / cell_size[a]) * cell_size[a]);
+    }
+    if (last < first) continue;
+    shift[a] = 0.5 * ((hi[a] - lo[a] - last) - first);
+    if (std::abs(shift[a]) < kSeedClearanceSlack * l0) shift[a] = 0.0;  // a width of whole cells, to round-off
+  }
   long total = static_cast<long>(basis.size());
   for (int a = 0; a < D; ++a) total *= std::max(cells[a], 0L);
   if (total > 200'000'000L)
@@ -160,7 +186,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     const Vec<D>& fraction = basis[static_cast<std::size_t>(flat % static_cast<long>(basis.size()))];
     Vec<D> p;
     for (int a = 0; a < D; ++a) {
-      p[a] = lo[a] + (static_cast<double>(rest % cells[a]) + fraction[a]) * cell_size[a];
+      p[a] = lo[a] + shift[a] + (static_cast<double>(rest % cells[a]) + fraction[a]) * cell_size[a];
       rest /= cells[a];
     }
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).

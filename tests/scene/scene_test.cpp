@@ -244,3 +244,23 @@ vertices = [[0.0, 0.0], [{:.6f}, 0.0], [{:.6f}, {:.6f}]]
     CHECK(std::abs(seeded - area) / area < tolerance);
   }
 }
+
+TEST_CASE("the seed lattice is centred across gravity: a tank at rest starts symmetric", "[scene]") {
+  // 0.4 m is 13.3 cells at l0 = 0.03 m: before centring the gaps were l0/2 and 0.035 m.
+  for (const char* l0 : {"0.03", "0.02"}) {
+    const scene::Scene sc = scene::load_scene(test::write_temp("centred.toml", kValid), {std::string("simulation.l0=") + l0});
+    const scene::Setup<2> setup = scene::build_setup<2>(sc);
+    double left = 1e300, right = -1e300, bottom = 1e300;
+    for (const auto& p : setup.particles.position) {
+      left = std::min(left, p.x());
+      right = std::max(right, p.x());
+      bottom = std::min(bottom, p.y());
+    }
+    const double spacing = std::stod(l0);
+    INFO("l0 = " << l0 << ": gaps " << left << " m and " << 0.4 - right << " m");
+    CHECK(std::abs(left - (0.4 - right)) < 1e-12);
+    CHECK(left >= 0.5 * spacing - 1e-12);
+    CHECK(left < spacing);
+    CHECK(std::abs(bottom - 0.5 * spacing) < 1e-12);  // along gravity: l0/2 above the floor, as before
+  }
+}
