@@ -6,6 +6,7 @@
 
 #include <toml.hpp>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -21,6 +22,16 @@ std::string where(const Value& v) {
   // A value given by --set is parsed from a one-line text named after it ("--set simulation.l0").
   if (loc.line() == 0 || loc.file_name().rfind("--set ", 0) == 0) return loc.file_name();
   return fmt::format("{}:{}", loc.file_name(), loc.line());
+}
+
+// Probe and wall names head probes.csv's columns (a force probe's NAME.fx, a moving wall's
+// NAME.x) and name the plots' files (plot_probes.py groups columns by the text before the first
+// dot): letters, digits, '_' and '-' keep every column and file name unambiguous.
+bool is_plain_name(const std::string& name) {
+  if (name.empty()) return false;
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
 }
 
 const char* type_name(const Value& v) {
@@ -358,6 +369,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       WallSpec spec;
       spec.where = where(wv);
       spec.name = w.string("name", fmt::format("wall{}", k));
+      if (!is_plain_name(spec.name))
+        throw InputError(fmt::format("{}: walls.{}.name = \"{}\": a wall name is made of letters, digits, '_' and '-' (it heads the "
+                                     "probes.csv columns of its motion and loads)", where(w.raw("name")), k, spec.name));
       spec.shape = w.choice("shape", "box", d == 2 ? std::vector<std::string>{"box", "polygon"}
                                                     : std::vector<std::string>{"box", "prism", "mesh"});
       if (spec.shape == "box") {
@@ -498,8 +512,18 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       engine::ProbeDefinition probe;
       probe.where = where(pv);
       probe.name = p.string("name");
-      if (probe.name.empty() || probe.name.find_first_of(",\"\n") != std::string::npos || !names.insert(probe.name).second)
-        throw InputError(fmt::format("{}: probe name '{}' must be unique, non-empty, without commas or quotes", where(pv), probe.name));
+      const std::string name_at = where(p.raw("name"));
+      if (!is_plain_name(probe.name))
+        throw InputError(fmt::format("{}: probes.{}.name = \"{}\": a probe name is made of letters, digits, '_' and '-' (it heads a "
+                                     "probes.csv column and names its plot)", name_at, k, probe.name));
+      if (probe.name == "time")
+        throw InputError(fmt::format("{}: probes.{}.name = \"time\" is probes.csv's first column; name the probe otherwise", name_at, k));
+      for (const WallSpec& w : scene.walls)
+        if (w.name == probe.name)
+          throw InputError(fmt::format("{}: probes.{}.name = \"{}\" is also a wall's name ({}), whose motion columns it would be read "
+                                       "with; give the probe its own name", name_at, k, probe.name, w.where));
+      if (!names.insert(probe.name).second)
+        throw InputError(fmt::format("{}: probes.{}.name = \"{}\" is taken by an earlier probe; give each probe its own name", name_at, k, probe.name));
       probe.kind = p.choice("kind", "pressure", {"pressure", "wave_gauge", "force"});
       auto wall_named = [&](const std::string& key, const std::string& name) {
         for (const auto& w : scene.walls)

@@ -264,3 +264,14 @@ TEST_CASE("the seed lattice is centred across gravity: a tank at rest starts sym
     CHECK(std::abs(bottom - 0.5 * spacing) < 1e-12);  // along gravity: l0/2 above the floor, as before
   }
 }
+
+TEST_CASE("probe and wall names that would make probes.csv ambiguous are refused", "[scene]") {
+  const std::string p = test::write_temp("names.toml", kValid);
+  // A dot splits a column into probe and quantity (tank.x, tank_load.fx); a slash would make a plot's file name a path.
+  CHECK_THROWS_WITH(scene::load_scene(p, {"probes.0.name=\"tank.x\""}), Catch::Contains("probes.0.name = \"tank.x\": a probe name is made of letters"));
+  CHECK_THROWS_WITH(scene::load_scene(p, {"probes.0.name=\"../escaped\""}), Catch::Contains("a probe name is made of letters"));
+  CHECK_THROWS_WITH(scene::load_scene(p, {"probes.0.name=time"}), Catch::Contains("is probes.csv's first column"));
+  CHECK_THROWS_WITH(scene::load_scene(p, {"probes.0.name=tank"}), Catch::Contains("is also a wall's name"));
+  CHECK_THROWS_WITH(scene::load_scene(p, {"walls.0.name=\"my tank\""}), Catch::Contains("walls.0.name = \"my tank\": a wall name is made of"));
+  CHECK_NOTHROW(scene::load_scene(p, {"probes.0.name=floor-2_a"}));
+}
