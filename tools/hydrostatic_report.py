@@ -4,7 +4,7 @@
 Runs the 90-degree hydrostatic tank in 2D at l0 = 0.01 and 0.005 m and in 3D at l0 = 0.02 m,
 and compares the bottom-centre probe with rho g h (h = 0.4 m, the nominal water depth):
   - error_final: relative error of the probe averaged over t in [4.5, 5] s;
-  - error_max:   largest relative error of the probe over t in [1, 5] s;
+  - error_max:   largest relative error of the probe over t in [1, 5] s ([0.5, 1] s with --quick);
 with the wall time, microseconds per particle-step, particles lost and the phase split.
 Writes DIR/hydrostatic.csv, DIR/hydrostatic.md, DIR/hydrostatic.json and DIR/hydrostatic.png.
 
@@ -63,8 +63,12 @@ def settled_state(run_dir, dimension):
 
 def evaluate(run_dir, end_time):
     t, p = read_probe(os.path.join(run_dir, "probes.csv"))
-    final = [v for s, v in zip(t, p) if end_time - 0.5 <= s <= end_time + 1e-6]
-    window = [v for s, v in zip(t, p) if 1.0 <= s <= end_time + 1e-6]
+    # A run ends at its first step past end_time, so its last rows may lie just beyond it: the
+    # windows run to the last row. The largest error is taken after the first second (the start's
+    # transient), or over the second half of a shorter run (--quick runs 1 s).
+    final = [v for s, v in zip(t, p) if s >= end_time - 0.5]
+    settle = min(1.0, 0.5 * end_time)
+    window = [v for s, v in zip(t, p) if s >= settle]
     mean_final = sum(final) / len(final)
     err_final = abs(mean_final - THEORY) / THEORY
     err_max = max(abs(v - THEORY) / THEORY for v in window)
@@ -131,7 +135,7 @@ def main():
             "bulk_gradient_over_rho_g", "surface_particles_m"]
     with open(os.path.join(args.out, "hydrostatic.md"), "w") as f:
         f.write(f"Bottom-centre pressure against rho g h = {THEORY:.0f} Pa (error_final: mean over t in "
-                f"[{end - 0.5:g}, {end:g}] s; error_max: over t in [1, {end:g}] s). Phase split: fraction of step time. "
+                f"[{end - 0.5:g}, {end:g}] s; error_max: over t in [{min(1.0, 0.5 * end):g}, {end:g}] s). Phase split: fraction of step time. "
                 "bulk_gradient_over_rho_g: least-squares dP/dz of the settled bulk over rho g (1 = hydrostatic); "
                 "surface_particles_m: mean height of the surface particles (the discrete solution is rho g times it).\n\n")
         f.write("| " + " | ".join(show) + " |\n|" + "---|" * len(show) + "\n")

@@ -3,6 +3,7 @@
 with a force probe's components (NAME.fx, ...) and a moving wall's motion (WALL.x, ...) together.
 Units follow the column: Pa for pressure probes, m for wave gauges and displacements, N (N/m in 2D)
 and N m for loads, degrees for angles. Usage: tools/plot_probes.py RUN"""
+import argparse
 import csv
 import json
 import os
@@ -63,4 +64,6 @@ def main(run):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    ap = argparse.ArgumentParser(description=__doc__.split("Usage:")[0].strip())
+    ap.add_argument("run", metavar="RUN", help="a run folder written by slosh run (holds probes.csv, scene.toml, summary.json)")
+    sys.exit(main(ap.parse_args().run))
