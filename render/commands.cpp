@@ -75,7 +75,11 @@ RunGeometry run_geometry(const output::RunReader& reader, const SceneRender& sce
   return g;
 }
 
-// Nearest frame to each time; an InputError when a time lies outside the run's frames.
+// Nearest frame to each time; an InputError when a time lies outside the run's frames (beyond
+// half the first or last frame gap from either end). Inside the run every time has a nearest
+// frame: frames are not evenly spaced (each is the first step past its interval, frame_times add
+// their own, a stopped run ends on its last state), so a tolerance of half the mean gap refused
+// times that lie between two frames.
 std::vector<int> select_frames(const std::vector<double>& run_times, const std::vector<double>& times, int every) {
   std::vector<int> frames;
   const int n = static_cast<int>(run_times.size());
@@ -83,14 +87,16 @@ std::vector<int> select_frames(const std::vector<double>& run_times, const std::
     for (int k = 0; k < n; k += every) frames.push_back(k);
     return frames;
   }
-  const double interval = n > 1 ? (run_times.back() - run_times.front()) / (n - 1) : 0.0;
+  constexpr double kTimeSlack = 1e-9;  // s, a time printed to the frame's digits
+  const double before = n > 1 ? 0.5 * (run_times[1] - run_times[0]) : 0.0;
+  const double after = n > 1 ? 0.5 * (run_times[n - 1] - run_times[n - 2]) : 0.0;
   for (double t : times) {
+    if (t < run_times.front() - before - kTimeSlack || t > run_times.back() + after + kTimeSlack)
+      throw InputError(fmt::format("--times: no frame near t = {} s (the run has {} frames, t = {:.4g} .. {:.4g} s)", t, n,
+                                   run_times.front(), run_times.back()));
     int best = 0;
     for (int k = 1; k < n; ++k)
       if (std::abs(run_times[k] - t) < std::abs(run_times[best] - t)) best = k;
-    if (std::abs(run_times[best] - t) > 0.5 * interval + 1e-9)
-      throw InputError(fmt::format("--times: no frame near t = {} s (the run has {} frames, t = {:.4g} .. {:.4g} s every {:.4g} s)", t, n,
-                                   run_times.front(), run_times.back(), interval));
     if (std::find(frames.begin(), frames.end(), best) == frames.end()) frames.push_back(best);
   }
   return frames;

@@ -30,6 +30,10 @@ check "no temporary files" '! ls "$work/run/render" | grep -q tmp'
 # Selection and options.
 "$slosh" render "$work/run" -q --times 0.04 --out "$work/sel" --mode surface --field speed --walls edges
 check "--times renders only the nearest frame" '[ "$(ls "$work/sel")" = "frame-000002.png" ]'
+# Frames are unevenly spaced (the first step past each interval, then the end state at 0.05 s):
+# a time between two frames, beyond half their mean gap from both, still has its nearest frame.
+"$slosh" render "$work/run" -q --times 0.033 --out "$work/between"
+check "--times between two frames renders the nearer" '[ "$(ls "$work/between" | grep -c png)" -eq 1 ]'
 "$slosh" render "$work/run" -q --every 2 --out "$work/every" --field free_surface
 check "--every 2" '[ -e "$work/every/frame-000000.png" ] && [ ! -e "$work/every/frame-000001.png" ] && [ -e "$work/every/frame-000002.png" ]'
 
