@@ -27,6 +27,12 @@ constexpr double kTriangleSizeRatio = 20.0;
 // Extents from this size up are taken for millimetres (a 20 m tank in metres is rare next to a
 // 20 mm vessel modelled in millimetres); the guess is a warning, never an error.
 constexpr double kMillimetreExtent = 20.0;
+// Extents below this are no tank (a scale applied twice, or micrometres read as metres): 1 mm
+// holds no sloshing a particle method resolves at any l0 a run can afford.
+constexpr double kSmallestTankExtent = 1e-3;
+// Fewer particles than one 3D neighbourhood (N0 + 1 = 33 at re = 2.1 l0) is no continuum: the
+// warning slosh run gives (scene/build.cpp).
+constexpr double kFewestParticles = 33.0;
 
 struct UnionFind {
   std::vector<int> parent;
@@ -185,6 +191,25 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
     std::vector<char> root(m.triangles.size(), 0);
     for (std::size_t t = 0; t < m.triangles.size(); ++t)
       if (!degenerate[t] && !root[parts.find(static_cast<int>(t))]) { root[parts.find(static_cast<int>(t))] = 1; ++r.components; }
+    // Parts whose boxes overlap without one holding the other may intersect: their volumes (and a
+    // fill's) are summed, so the space they share counts twice. A part nested in another's box (a
+    // body inside a tank) is not counted: that is how a cavity with a solid in it is modelled.
+    if (r.components > 1) {
+      std::vector<int> part_of(m.triangles.size(), -1);
+      std::vector<Aabb> boxes;
+      for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+        if (degenerate[t]) continue;
+        int& k = part_of[static_cast<std::size_t>(parts.find(static_cast<int>(t)))];
+        if (k < 0) { k = static_cast<int>(boxes.size()); boxes.emplace_back(); }
+        for (int v : m.triangles[t]) boxes[static_cast<std::size_t>(k)].extend(m.vertices[static_cast<std::size_t>(v)]);
+      }
+      auto holds = [](const Aabb& a, const Aabb& b) { return (a.min.array() <= b.min.array()).all() && (b.max.array() <= a.max.array()).all(); };
+      for (std::size_t a = 0; a < boxes.size(); ++a)
+        for (std::size_t b = a + 1; b < boxes.size(); ++b) {
+          const bool touch = (boxes[a].min.array() < boxes[b].max.array()).all() && (boxes[b].min.array() < boxes[a].max.array()).all();
+          if (touch && !holds(boxes[a], boxes[b]) && !holds(boxes[b], boxes[a])) ++r.overlapping_parts;
+        }
+    }
   }
   r.signed_volume = signed_volume_of(m, degenerate);
   const bool closed = r.boundary_edges == 0 && r.non_manifold_edges == 0;
@@ -285,6 +310,9 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
         "run check-mesh --repair OUT to weld them");
   if (r.degenerate_triangles > 0)
     add(Verdict::warnings, fmt::format("{} degenerate triangles (zero area)", r.degenerate_triangles), "run check-mesh --repair OUT to drop them");
+  if (extent > 0.0 && extent < kSmallestTankExtent)
+    add(Verdict::warnings, fmt::format("largest extent is {} m: smaller than any tank", fmt_m(extent)),
+        "check --scale (and the scene's scale): a scale applied twice, or a model in other units");
   if (r.units_guess == "millimetres")
     add(Verdict::warnings, fmt::format("largest extent is {}: {} m across, or millimetres?", fmt_m(extent), fmt_m(extent)),
         "if the model is in millimetres, use --scale 0.001 (and scale = 0.001 in the scene)");
@@ -296,13 +324,25 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
   if (fill_asked && closed && !consistent)
     add(Verdict::warnings, "fill not computed: with flipped triangles the enclosed volume is not defined",
         "run check-mesh --repair OUT, then check the repaired mesh");
-  if (fill_asked && r.fluid_volume >= 0.0 && (r.fill_height < r.bounds.min.z() || r.fill_height > r.bounds.max.z()))
+  if (fill_asked && r.fluid_volume >= 0.0 && (r.fill_height <= r.bounds.min.z() || r.fill_height > r.bounds.max.z()))
     add(Verdict::warnings,
-        fmt::format("fill height {} m lies {} the mesh ({} to {} m along z)", fmt_m(r.fill_height), r.fill_height < r.bounds.min.z() ? "below" : "above",
+        fmt::format("fill height {} m lies {} the mesh ({} to {} m along z)", fmt_m(r.fill_height),
+                    r.fill_height < r.bounds.min.z() ? "below" : r.fill_height == r.bounds.min.z() ? "at the bottom of" : "above",
                     fmt_m(r.bounds.min.z()), fmt_m(r.bounds.max.z())),
-        r.fill_height < r.bounds.min.z() ? "no fluid: give a height within the mesh" : "the whole enclosed volume is filled: give a height within the mesh");
+        r.fill_height <= r.bounds.min.z() ? "no fluid: give a height within the mesh" : "the whole enclosed volume is filled: give a height within the mesh");
+  // slosh run refuses a region that seeds no particle, and warns below one particle's neighbourhood.
+  if (r.particles_estimate >= 0.0 && r.fluid_volume >= 0.0 && r.particles_estimate < 1.0)
+    add(Verdict::unusable, fmt::format("the fill holds about {:.2g} particles at l0 = {} m: no particle to seed", r.particles_estimate, fmt_m(o.l0)),
+        "lower l0 or raise the fill");
+  else if (r.particles_estimate >= 1.0 && r.particles_estimate < kFewestParticles)
+    add(Verdict::warnings, fmt::format("the fill holds about {:.0f} particles at l0 = {} m, fewer than one particle's neighbourhood", r.particles_estimate, fmt_m(o.l0)),
+        "lower l0: at this size the pressures and loads say little");
   if (r.components > 1)
     add(Verdict::warnings, fmt::format("{} separate parts", r.components), "check that every part is meant to be a wall");
+  if (r.overlapping_parts > 0)
+    add(Verdict::warnings, fmt::format("{} pair(s) of parts overlap in their bounding boxes, one not inside the other", r.overlapping_parts),
+        "if the parts intersect, the enclosed volume and the fill count their shared space twice: merge them into one closed surface "
+        "(a boolean union in the CAD tool)");
   if (r.sharp_concave_edges > 0)
     add(Verdict::warnings, fmt::format("{} edges with an inside angle below {:.0f} degrees", r.sharp_concave_edges, kSharpCornerDeg),
         "mirror walls (erp) fail there; use wall_model = \"gstop\"");

@@ -31,6 +31,7 @@ struct MeshFinding {
 
 struct MeshReport {
   std::size_t vertices = 0, triangles = 0, components = 0;
+  std::size_t overlapping_parts = 0;     // pairs of parts whose boxes overlap, neither holding the other
   std::size_t duplicate_vertices = 0;    // vertices at the position of an earlier one (welded)
   std::size_t degenerate_triangles = 0;  // zero area or a repeated vertex
   std::size_t boundary_edges = 0, open_loops = 0, non_manifold_edges = 0;

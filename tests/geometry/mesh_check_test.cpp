@@ -202,3 +202,49 @@ TEST_CASE("a fill height is taken as given, below z = 0 too, and one outside the
   CHECK(f.fluid_volume < 0.0);
   CHECK(has(f, "fill not computed"));
 }
+
+TEST_CASE("overlapping parts, fills without particles and sub-millimetre models are flagged", "[mesh_check]") {
+  auto has = [](const MeshReport& r, const std::string& text) {
+    for (const auto& f : r.findings)
+      if (f.what.find(text) != std::string::npos) return true;
+    return false;
+  };
+  auto joined = [](TriangleMesh a, const TriangleMesh& b) {
+    const int offset = static_cast<int>(a.vertices.size());
+    a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
+    for (auto t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    return a;
+  };
+  // Two 0.2 m cubes overlapping by 0.1 m on each axis: the summed volume (0.016 m^3) counts the
+  // shared 0.001 m^3 twice, and the report says the parts may intersect.
+  const TriangleMesh overlap = joined(make_box(Vec3(0, 0, 0), Vec3(0.2, 0.2, 0.2)), make_box(Vec3(0.1, 0.1, 0.1), Vec3(0.3, 0.3, 0.3)));
+  const MeshReport o = check(overlap, true);
+  CHECK(o.overlapping_parts == 1);
+  CHECK(has(o, "overlap in their bounding boxes"));
+  // A body inside the tank (nested box) and two parts side by side are not flagged.
+  CHECK(check(joined(make_box(Vec3(0, 0, 0), Vec3(1, 1, 1)), make_box(Vec3(0.4, 0.4, 0.4), Vec3(0.6, 0.6, 0.6))), true).overlapping_parts == 0);
+  CHECK(check(joined(make_box(Vec3(0, 0, 0), Vec3(1, 1, 1)), make_box(Vec3(2, 0, 0), Vec3(3, 1, 1))), true).overlapping_parts == 0);
+  // A fill that holds no particle at l0 is not usable (slosh run refuses it); fewer than one
+  // neighbourhood is a warning, as in slosh run.
+  const TriangleMesh cube = make_box(Vec3(0, 0, 0), Vec3(0.2, 0.2, 0.2));
+  MeshCheckOptions coarse;
+  coarse.fill_ratio = 0.5;
+  coarse.l0 = 1.0;
+  const MeshReport none = check(cube, true, coarse);
+  CHECK(none.verdict == Verdict::unusable);
+  CHECK(has(none, "no particle to seed"));
+  coarse.l0 = 0.05;  // 0.004 m^3 / 1.25e-4 m^3 = 32 particles
+  const MeshReport few = check(cube, true, coarse);
+  CHECK(few.verdict == Verdict::warnings);
+  CHECK(has(few, "fewer than one particle's neighbourhood"));
+  coarse.l0 = 0.02;
+  CHECK(check(cube, true, coarse).verdict == Verdict::usable);
+  coarse.fill_ratio = 0.0;  // at the floor: no fluid
+  const MeshReport empty = check(cube, true, coarse);
+  CHECK(has(empty, "lies at the bottom of the mesh"));
+  CHECK(empty.verdict == Verdict::unusable);
+  // A model 0.2 nm across is no tank.
+  TriangleMesh tiny = cube;
+  for (auto& v : tiny.vertices) v *= 1e-9;
+  CHECK(has(check(tiny, true), "smaller than any tank"));
+}
