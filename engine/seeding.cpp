@@ -55,10 +55,18 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
       double top = -1e300;
       for (int corner = 0; corner < 8; ++corner) top = std::max(top, up.dot(from3<D>(walls.state(w).to_world(body.corner(corner)))));
       const double lowest = std::min(region.level_at(lo[0]), region.level_at(hi[0]));
-      if (lowest >= top)
-        throw InputError(fmt::format("fluid.region.fill_height = {:.4g} m reaches the top of the tank '{}' ({:.4g} m): a closed tank "
-                                     "filled to its lid has no free surface, so its pressure is undetermined; fill below {:.4g} m",
-                                     region.fill_height, walls.name(w), top, top));
+      if (lowest >= top) {
+        // Heights are measured along -gravity; say so when that is not the vertical axis (a
+        // gravity pointing up or sideways is the likelier mistake). + 0.0 prints -0 as 0.
+        const bool vertical = std::abs(up[D - 1] - 1.0) < 1e-12;
+        const std::string along = vertical ? std::string()
+                                           : fmt::format(" (heights along -gravity, ({:.3g}{}))", up[0] + 0.0,
+                                                         D == 3 ? fmt::format(", {:.3g}, {:.3g}", up[1] + 0.0, up[2] + 0.0) : fmt::format(", {:.3g}", up[1] + 0.0));
+        throw InputError(fmt::format("fluid.region.fill_height = {:.4g} m reaches the top of the tank '{}' ({:.4g} m){}: a closed tank "
+                                     "filled to its lid has no free surface, so its pressure is undetermined; fill below {:.4g} m{}",
+                                     region.fill_height, walls.name(w), top + 0.0, along, top + 0.0,
+                                     vertical ? "" : ", or check simulation.gravity (it points down, along -y in 2D and -z in 3D, by default)"));
+      }
       break;  // the first closed wall is the tank
     }
   }
@@ -193,7 +201,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
     if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
     // One query per lattice point: its nearest wall within l0/2, if any.
-    geometry::WallCandidate nearest;
+    geometry::WallCandidate nearest{};  // read only when nearest_within found a wall
     const int nearest_wall = nearest_within(p, keep_out, nearest);
     const bool too_close = nearest_wall >= 0;
     if (too_close && nearest.distance <= kOnWallRatio * l0) {

@@ -275,3 +275,11 @@ TEST_CASE("probe and wall names that would make probes.csv ambiguous are refused
   CHECK_THROWS_WITH(scene::load_scene(p, {"walls.0.name=\"my tank\""}), Catch::Contains("walls.0.name = \"my tank\": a wall name is made of"));
   CHECK_NOTHROW(scene::load_scene(p, {"probes.0.name=floor-2_a"}));
 }
+
+TEST_CASE("a gravity pointing up makes the lid check name the direction heights are taken along", "[scene]") {
+  // Heights run along -gravity: with gravity up the 0.4 m box's top is at 0, and the 0.2 m fill is
+  // above it. The message says so, without "-0 m", and points at simulation.gravity.
+  const scene::Scene sc = scene::load_scene(test::write_temp("up.toml", kValid), {"simulation.gravity=[0.0, 9.81]"});
+  CHECK_THROWS_WITH(scene::build_setup<2>(sc), Catch::Contains("top of the tank 'tank' (0 m) (heights along -gravity, (0, -1))") &&
+                                                   Catch::Contains("check simulation.gravity") && !Catch::Contains("-0 m"));
+}
