@@ -8,6 +8,7 @@
 #include <assimp/scene.h>
 
 #include <cctype>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <cstdlib>
@@ -102,6 +103,45 @@ void check_ply(const std::string& path, std::uintmax_t file_size) {
         at += 1 + static_cast<std::size_t>(count);
       }
     }
+}
+
+// A binary STL is an 80-byte header, a 32-bit triangle count and 50 bytes a triangle; assimp
+// takes a file for binary STL only when its size is exactly that, and otherwise says "Failed to
+// determine STL storage representation", which tells a user nothing (found by the user-flow
+// check: a count that disagrees with the triangles held, or padding after the last one). A file
+// with the .stl extension that is not ASCII ("solid" first, no NUL byte in its first kilobyte) is
+// checked here, and a mismatch named with its counts.
+constexpr std::uintmax_t kStlHeaderBytes = 84, kStlTriangleBytes = 50;
+constexpr std::size_t kStlAsciiProbeBytes = 1024;
+
+void check_stl(const std::string& path, std::uintmax_t file_size) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".stl") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(kStlAsciiProbeBytes, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const std::size_t first = head.find_first_not_of(" \t\r\n");
+  const bool ascii = first != std::string::npos && head.compare(first, 5, "solid") == 0 && head.find('\0') == std::string::npos;
+  if (ascii) return;
+  if (file_size < kStlHeaderBytes)
+    throw InputError(fmt::format("{}: {} bytes, too short for a binary STL (80-byte header and a triangle count) and not ASCII STL; "
+                                 "export the tank again", path, file_size));
+  std::uint32_t count = 0;
+  std::memcpy(&count, head.data() + 80, sizeof(count));
+  const std::uintmax_t expected = kStlHeaderBytes + kStlTriangleBytes * static_cast<std::uintmax_t>(count);
+  if (expected == file_size && count == 0)
+    throw InputError(fmt::format("{}: binary STL with no triangles (its header says 0); export the tank again", path));
+  if (expected == file_size) return;
+  const std::uintmax_t held = (file_size - kStlHeaderBytes) / kStlTriangleBytes;
+  const std::uintmax_t extra = (file_size - kStlHeaderBytes) % kStlTriangleBytes;
+  if (held == count)
+    throw InputError(fmt::format("{}: binary STL with {} bytes after its last triangle (the header's {} triangles end at byte {}); "
+                                 "export the tank again, or cut the file to {} bytes", path, extra, count, expected, expected));
+  throw InputError(fmt::format("{}: binary STL whose header says {} triangles ({} bytes), but the file has {} bytes ({} whole triangles{}); "
+                               "the file is truncated or its count is wrong: export the tank again",
+                               path, count, expected, file_size, held, extra ? fmt::format(" and {} bytes more", extra) : std::string()));
 }
 
 // Two counts (vertices, triangles) open what the reader process sends back.
@@ -230,6 +270,7 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
 
   check_ply(path, fs::file_size(path, ec));
+  check_stl(path, fs::file_size(path, ec));
 
   TriangleMesh mesh;
   try {

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 using namespace slosh::geometry;
@@ -166,7 +167,24 @@ TEST_CASE("malformed mesh files are clear input errors", "[mesh_check]") {
     f.write(reinterpret_cast<const char*>(&count), 4);
     f.write(header, 60);  // far fewer bytes than 1000 triangles need
   }
-  CHECK_THROWS_AS(load_mesh(dir + "/truncated.stl", 1.0), slosh::InputError);
+  CHECK_THROWS_WITH(load_mesh(dir + "/truncated.stl", 1.0),
+                    Catch::Contains("header says 1000 triangles (50084 bytes), but the file has 144 bytes (1 whole triangles and 10 bytes more)"));
+  {
+    // One whole triangle and 10 bytes of padding after it.
+    std::ofstream f(dir + "/padded.stl", std::ios::binary);
+    char bytes[80 + 4 + 50 + 10] = {};
+    const unsigned count = 1;
+    std::memcpy(bytes + 80, &count, 4);
+    f.write(bytes, sizeof(bytes));
+  }
+  CHECK_THROWS_WITH(load_mesh(dir + "/padded.stl", 1.0), Catch::Contains("binary STL with 10 bytes after its last triangle") &&
+                                                            Catch::Contains("cut the file to 134 bytes"));
+  {
+    std::ofstream f(dir + "/none.stl", std::ios::binary);
+    char bytes[84] = {};
+    f.write(bytes, sizeof(bytes));
+  }
+  CHECK_THROWS_WITH(load_mesh(dir + "/none.stl", 1.0), Catch::Contains("binary STL with no triangles"));
   { std::ofstream(dir + "/garbage.ply") << "\x01\x02 this is not a mesh \xff\xfe"; }
   CHECK_THROWS_AS(load_mesh(dir + "/garbage.ply", 1.0), slosh::InputError);
   { std::ofstream(dir + "/lines.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n"; }
