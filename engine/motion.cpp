@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -243,6 +244,8 @@ MotionTable read_motion_table(const std::string& path) {
   std::size_t columns = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    // A UTF-8 byte-order mark (spreadsheet exports write one) is no part of the first value.
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     const std::size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     for (char& c : line)
@@ -254,7 +257,10 @@ MotionTable read_motion_table(const std::string& path) {
       char* end = nullptr;
       const double x = std::strtod(word.c_str(), &end);
       if (end == word.c_str() || *end != '\0')
-        throw InputError(fmt::format("{}:{}: '{}' is not a number", path, line_no, word));
+        throw InputError(fmt::format("{}:{}: '{}' is not a number{}", path, line_no, word,
+                                     table.time.empty() && std::isalpha(static_cast<unsigned char>(word[0]))
+                                         ? "; a header row must start with '#' (a comment), as every line of text does"
+                                         : ""));
       if (!std::isfinite(x)) throw InputError(fmt::format("{}:{}: '{}' is not finite (NaN or infinity)", path, line_no, word));
       v.push_back(x);
     }

@@ -61,6 +61,18 @@ Setup<D> build_setup(const Scene& scene) {
     setup.walls.set_motion(k, engine::make_motion_chain(w.motion));
     setup.any_moving = true;
   }
+  // A record shorter than the run holds its last pose from its end on: the tank stops dead,
+  // which a user reading the probes would not expect without a word.
+  for (const WallSpec& w : scene.walls)
+    for (const engine::MotionSpec& m : w.motion) {
+      if (m.kind != "tabulated") continue;
+      const engine::MotionTable table = engine::read_motion_table(m.file);
+      const double ends = m.start + table.time.back();
+      if (ends < scene.end_time)
+        setup.warnings.push_back(fmt::format("{}: wall '{}': the motion record {} ends at t = {:.4g} s, before end_time = {:.4g} s; from "
+                                             "then on the wall holds its last pose (and stops at once)",
+                                             m.where, w.name, m.file, ends, scene.end_time));
+    }
   if (setup.any_moving) {
     // The swept box: every wall's bounds at kSweepSamples times over the run, widened by the
     // largest move between two samples.

@@ -166,6 +166,11 @@ TEST_CASE("the 6-DOF file parser names the line of a malformed row", "[motion][b
   CHECK_THAT(message("0 0 0 0 2 0 0 0\n"), Catch::Contains("unit quaternion"));
   CHECK_THAT(message("0 0 0 0 0 0 0\n"), Catch::Contains("at least two rows"));
   CHECK_THAT(message(ok + "0.2 0 0 0 1 0 0 0\n"), Catch::Contains(":3:") && Catch::Contains("earlier rows have 7"));
+  // A spreadsheet's header row gets a hint; one later in the file is a bad value like any other.
+  CHECK_THAT(message("time,x,y,z,roll,pitch,yaw\n" + ok), Catch::Contains(":1: 'time' is not a number; a header row must start with '#'"));
+  CHECK_THAT(message(ok + "0.2 0 0 0 abc 0 0\n"), !Catch::Contains("header row"));
+  // A UTF-8 byte-order mark before the first value is skipped.
+  CHECK_THAT(message("\xEF\xBB\xBF" + ok), Catch::Equals("no error"));
   MotionSpec missing = spec("tabulated");
   missing.file = "/nonexistent/motion.csv";
   CHECK_THROWS_AS(make_motion(missing), slosh::InputError);

@@ -283,3 +283,15 @@ TEST_CASE("a gravity pointing up makes the lid check name the direction heights 
   CHECK_THROWS_WITH(scene::build_setup<2>(sc), Catch::Contains("top of the tank 'tank' (0 m) (heights along -gravity, (0, -1))") &&
                                                    Catch::Contains("check simulation.gravity") && !Catch::Contains("-0 m"));
 }
+
+TEST_CASE("a motion record that ends before the run is named in a warning", "[scene]") {
+  const std::string record = test::write_temp("short-record.csv", "0 0 0 0 0 0 0\n0.05 0.001 0 0 0 0 0\n");
+  const std::string scene = replaced(kValid, "max = [0.4, 0.4]\n", "max = [0.4, 0.4]\n[walls.motion]\nkind = \"tabulated\"\nfile = \"" + record + "\"\n");
+  const scene::Setup<2> setup = scene::build_setup<2>(scene::load_scene(test::write_temp("short-motion.toml", scene)));
+  REQUIRE(setup.warnings.size() == 1);
+  CHECK_THAT(setup.warnings[0], Catch::Contains("ends at t = 0.05 s, before end_time = 0.1 s") && Catch::Contains("holds its last pose"));
+  // A record that covers the run gets no word.
+  const std::string longer = test::write_temp("long-record.csv", "0 0 0 0 0 0 0\n0.2 0.001 0 0 0 0 0\n");
+  const std::string covered = replaced(kValid, "max = [0.4, 0.4]\n", "max = [0.4, 0.4]\n[walls.motion]\nkind = \"tabulated\"\nfile = \"" + longer + "\"\n");
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("long-motion.toml", covered))).warnings.empty());
+}
