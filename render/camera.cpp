@@ -112,6 +112,7 @@ Camera make_camera(const CameraOptions& options, const RunGeometry& geometry, in
   }
   const Eigen::Vector3d forward = cam.target - cam.position;
   if (forward.norm() < 1e-12) throw InputError("camera position and target coincide: move one of them");
+  if (!(cam.up.norm() > 1e-12)) throw InputError("camera up is the zero vector: give the direction that is up in the image (for example 0,0,1)");
   if (forward.normalized().cross(cam.up).norm() < 1e-9)
     throw InputError("camera up is parallel to the view direction (target - position): choose another up");
 

@@ -110,6 +110,20 @@ TEST_CASE("A preset frames the bounds: every corner projects inside the image", 
   }
 }
 
+TEST_CASE("A camera that cannot be built says which of its vectors is wrong", "[render][bad-input]") {
+  const Scene3d s = block_3d();
+  CameraOptions o;
+  o.up = Vec3{0.0, 0.0, 0.0};
+  CHECK_THROWS_WITH(make_camera(o, s.geometry, 320, 180, nullptr), Catch::Contains("camera up is the zero vector"));
+  o.preset = "front";  // looks along +y
+  o.up = Vec3{0.0, 2.0, 0.0};
+  CHECK_THROWS_WITH(make_camera(o, s.geometry, 320, 180, nullptr), Catch::Contains("parallel to the view direction"));
+  o.up.reset();
+  o.position = Vec3{1.0, 1.0, 1.0};
+  o.target = Vec3{1.0, 1.0, 1.0};
+  CHECK_THROWS_WITH(make_camera(o, s.geometry, 320, 180, nullptr), Catch::Contains("position and target coincide"));
+}
+
 TEST_CASE("Particles cover the pixels they project to, in their field colour, and the background elsewhere is untouched", "[render]") {
   const double l0 = 0.04;
   RenderOptions o;
