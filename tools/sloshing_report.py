@@ -77,10 +77,47 @@ def surge_theory(t, x_from_centre, A, w, modes=200):
     return eta / G
 
 
+# A gauge at coarse l0 reads the surface in steps and jitters about zero, so a plain sign change
+# counts several crossings per period (l0 = 0.01 m: T = 0.41 s against 0.9 s). A crossing counts
+# only after the signal has been below -HYSTERESIS times its typical amplitude (the 90th
+# percentile of |e|) since the last one: jitter smaller than that cannot add one.
+HYSTERESIS = 0.25
+
+
+def without_third_mode(t, e):
+    """The gauge's record averaged over one period of the third mode (linear theory), centred: that
+    nulls the third mode, which the tilted start excites and which at l0 = 0.01 m puts extra
+    crossings into every period, and keeps the first mode's phase (its amplitude falls to 0.64).
+    Returns the times and values where the whole window lies inside the record."""
+    k3 = 3 * math.pi / L
+    T3 = 2 * math.pi / math.sqrt(G * k3 * math.tanh(k3 * H))
+    dt = float(np.median(np.diff(t)))
+    n = max(1, int(round(T3 / dt)))
+    if n >= len(e):
+        return t, e
+    kernel = np.ones(n) / n
+    smooth = np.convolve(e, kernel, mode="valid")
+    return t[(n - 1) // 2:(n - 1) // 2 + len(smooth)], smooth
+
+
 def upward_crossings(t, e):
-    s = np.sign(e)
-    idx = np.where((s[:-1] < 0) & (s[1:] >= 0))[0]
-    return np.array([t[i] - e[i] * (t[i + 1] - t[i]) / (e[i + 1] - e[i]) for i in idx])
+    h = HYSTERESIS * np.nanpercentile(np.abs(e), 90)
+    crossings, armed = [], False
+    for i in range(len(e) - 1):
+        if e[i] < -h:
+            armed = True
+        if armed and e[i] < 0 <= e[i + 1]:
+            crossings.append(t[i] - e[i] * (t[i + 1] - t[i]) / (e[i + 1] - e[i]))
+            armed = False
+    return np.array(crossings)
+
+
+def first_mode_period(t, e):
+    """The first mode's period from a gauge record after the start (t > 0.2 s): the mean spacing
+    of its upward crossings once the third mode is averaged out. Returns (period, periods counted);
+    NaN when fewer than two crossings remain."""
+    tc = upward_crossings(*without_third_mode(t[t > 0.2], e[t > 0.2]))
+    return ((tc[-1] - tc[0]) / (len(tc) - 1) if len(tc) >= 2 else float("nan")), max(len(tc) - 1, 0)
 
 
 def main():
@@ -107,11 +144,10 @@ def main():
     p = probes(d_free)
     t, e = p["time"], p["gauge_right"]
     e = e - np.nanmean(e[t > 0.5])
-    tc = upward_crossings(t[t > 0.2], e[t > 0.2])
-    period = (tc[-1] - tc[0]) / (len(tc) - 1) if len(tc) >= 2 else float("nan")
+    period, periods = first_mode_period(t, e)
     rows.append({"case": "free oscillation (2D)", "l0_m": float(l0), "particles": s["particles"], "steps": s["steps"],
                  "wall_time_s": round(s["wall_time_s"], 1), "us_per_particle_step": round(s["us_per_particle_step"], 2),
-                 "measured": f"T = {period:.4f} s over {len(tc) - 1} periods", "theory": f"T1 = {T1:.4f} s",
+                 "measured": f"T = {period:.4f} s over {periods} periods", "theory": f"T1 = {T1:.4f} s",
                  "error_pct": round(100 * abs(period - T1) / T1, 2), "target": "2 %", "particles_lost": s["particles_lost"]})
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(t, e * 1000, lw=1, label="gauge 1 cm from the right wall")
@@ -212,10 +248,14 @@ def main():
     ax.set_xlabel("time (s)"); ax.set_ylabel("tilt (deg)"); ax.grid(alpha=0.3); ax.legend()
     fig.tight_layout(); fig.savefig(os.path.join(args.out, "acceleration.png"), dpi=110)
 
+    # Whether each error is within its target (both "1.2" or "1.2 deg": the number first).
+    for r in rows:
+        error, target = float(str(r["error_pct"]).split()[0]), float(str(r["target"]).split()[0])
+        r["met"] = "yes" if error <= target else "no"
     with open(os.path.join(args.out, "sloshing.json"), "w") as f:
         json.dump(rows, f, indent=1)
     keys = ["case", "l0_m", "particles", "steps", "wall_time_s", "us_per_particle_step", "measured", "theory", "error_pct",
-            "target", "particles_lost"]
+            "target", "met", "particles_lost"]
     with open(os.path.join(args.out, "sloshing.md"), "w") as f:
         f.write(f"Sloshing tank L = {L} m, h = {H} m: omega1 = {W1:.4f} rad/s, T1 = {T1:.4f} s.\n\n")
         f.write("| " + " | ".join(keys) + " |\n|" + "---|" * len(keys) + "\n")

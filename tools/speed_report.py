@@ -6,7 +6,7 @@ Runs slosh on two cases at several resolutions (and, with --threads, at several 
                   the bottom-centre probe's mean over the last 0.5 s against rho g h;
   sloshing-free:  scenarios/sloshing-free-2d.toml; error = the relative error of the first-mode period
                   of the right-wall gauge against T1 = 2 pi / omega1, omega1^2 = g k tanh(k h), measured
-                  as tools/sloshing_report.py measures it (upward zero crossings after 0.2 s).
+                  as tools/sloshing_report.py measures it (upward zero crossings after 0.2 s, the third mode averaged out).
 Writes into DIR:
   speed.csv, speed.json  one row per run: case, l0, particles, steps, threads, wall time, us per
                          particle-step, PPE iterations (mean), error, completed, and the phase split
@@ -37,7 +37,7 @@ TOOLS = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(TOOLS)
 sys.path.insert(0, TOOLS)
 import hydrostatic_report  # noqa: E402  (error_final: evaluate())
-import sloshing_report  # noqa: E402  (T1, probes(), upward_crossings())
+import sloshing_report  # noqa: E402  (T1, probes(), first_mode_period())
 
 # The phases of summary.json's phase_seconds that make up a step ("output" is the writer's, not
 # the step's; the split is of the step time, as in hydrostatic_report.py).
@@ -67,10 +67,9 @@ def sloshing_error(run_dir, end):
     p = sloshing_report.probes(run_dir)
     t, e = p["time"], p["gauge_right"]
     e = e - np.nanmean(e[t > 0.5])
-    tc = sloshing_report.upward_crossings(t[t > 0.2], e[t > 0.2])
-    period = (tc[-1] - tc[0]) / (len(tc) - 1) if len(tc) >= 2 else float("nan")
+    period, periods = sloshing_report.first_mode_period(t, e)
     T1 = sloshing_report.T1
-    return abs(period - T1) / T1, f"T = {period:.4f} s over {len(tc) - 1} periods (T1 = {T1:.4f} s)"
+    return abs(period - T1) / T1, f"T = {period:.4f} s over {periods} periods (T1 = {T1:.4f} s)"
 
 
 ERRORS = {"hydrostatic": hydrostatic_error, "sloshing-free": sloshing_error}
