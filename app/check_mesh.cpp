@@ -108,8 +108,9 @@ int check_mesh_command(const CheckMeshFlags& f) {
     std::printf("  bounds (%.4g, %.4g, %.4g) .. (%.4g, %.4g, %.4g); units: %s", r.bounds.min.x(), r.bounds.min.y(), r.bounds.min.z(),
                 r.bounds.max.x(), r.bounds.max.y(), r.bounds.max.z(), r.units_guess.c_str());
     if (r.suggested_scale != 1.0) std::printf(" (--scale %g would make it metres)", r.suggested_scale);
-    std::printf("\n  boundary edges %zu in %zu loop(s), non-manifold %zu, inconsistent %zu, duplicates %zu, degenerate %zu\n",
-                r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.duplicate_vertices, r.degenerate_triangles);
+    // The importer gives every face its own corners; their welding is a note below, not a defect of the file.
+    std::printf("\n  boundary edges %zu in %zu loop(s), non-manifold %zu, inconsistent %zu, degenerate %zu\n",
+                r.boundary_edges, r.open_loops, r.non_manifold_edges, r.inconsistent_edges, r.degenerate_triangles);
     // The signed volume means something only for a closed, consistently oriented surface.
     if (r.boundary_edges > 0 || r.non_manifold_edges > 0)
       std::printf("  enclosed volume: none (the surface is not closed)\n");

@@ -317,7 +317,8 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
     add(Verdict::warnings, fmt::format("largest extent is {}: {} m across, or millimetres?", fmt_m(extent), fmt_m(extent)),
         "if the model is in millimetres, use --scale 0.001 (and scale = 0.001 in the scene)");
   if (r.duplicate_vertices > 0 && !is_indexed_format)
-    add(Verdict::usable, fmt::format("{} vertices at shared positions welded", r.duplicate_vertices), "nothing to do");
+    add(Verdict::usable, fmt::format("the importer's {} face corners welded into {} vertices", r.vertices + r.duplicate_vertices, r.vertices),
+        "nothing to do");
   if (r.fill_estimated)
     add(Verdict::usable, fmt::format("fill volume of the open mesh counted on a lattice of {} cells across with the winding-number inside test", o.open_fill_cells),
         "close the holes for the exact volume");
