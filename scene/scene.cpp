@@ -8,6 +8,7 @@
 
 #include <cctype>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -66,9 +67,17 @@ class Reader {
   double number(const std::string& key, double fallback) { return has(key) ? number(key) : (used_.insert(key), fallback); }
   double number(const std::string& key) {
     const Value& v = require(key);
-    if (v.is_floating()) return v.as_floating();
+    if (v.is_floating()) return finite(key, v, v.as_floating());
     if (v.is_integer()) return static_cast<double>(v.as_integer());
     throw type(key, v, "a number");
+  }
+  // toml11 reads a literal beyond a double's range (1e400) as the largest double, 1.8e308, not as
+  // an error: taken as an end time, that run never ended. Such a value, inf and nan are refused.
+  double finite(const std::string& key, const Value& v, double x) const {
+    if (!std::isfinite(x) || std::abs(x) >= std::numeric_limits<double>::max())
+      throw InputError(fmt::format("{}: {} = {} is not a finite number within a double's range (about 1.8e308)", where(v), key_name(key),
+                                   std::isnan(x) ? "nan" : std::abs(x) >= std::numeric_limits<double>::max() ? (x > 0 ? "1e308 or more" : "-1e308 or less") : "inf"));
+    return x;
   }
   int integer(const std::string& key, int fallback) {
     if (!has(key)) return (used_.insert(key), fallback);
@@ -102,7 +111,7 @@ class Reader {
     if (!v.is_array()) throw type(key, v, fmt::format("an array of {} numbers", count));
     std::vector<double> out;
     for (const Value& e : v.as_array()) {
-      if (e.is_floating()) out.push_back(e.as_floating());
+      if (e.is_floating()) out.push_back(finite(key, e, e.as_floating()));
       else if (e.is_integer()) out.push_back(static_cast<double>(e.as_integer()));
       else throw type(key, e, "a number");
     }
@@ -389,7 +398,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
           for (int c = 0; c < 2; ++c) {
             const Value& e = p.as_array()[static_cast<std::size_t>(c)];
             if (!e.is_floating() && !e.is_integer()) throw InputError(fmt::format("{}: walls.{}.vertices: coordinates must be numbers", where(e), k));
-            xy[c] = e.is_floating() ? e.as_floating() : static_cast<double>(e.as_integer());
+            xy[c] = e.is_floating() ? w.finite("vertices", e, e.as_floating()) : static_cast<double>(e.as_integer());
           }
           spec.vertices.emplace_back(xy[0], xy[1]);
         }

@@ -111,6 +111,15 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     const std::string p = test::write_temp("beta.toml", kValid + "[model]\nbeta1 = 1.5\n");
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("model.beta1"));
   }
+  SECTION("a number beyond a double's range is refused, not read as 1.8e308") {
+    // toml11 reads 1e400 as the largest double: as an end time the run never ended.
+    const std::string p = test::write_temp("huge.toml", replaced(kValid, "end_time = 0.1", "end_time = 1e400"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::StartsWith(p + ":5: simulation.end_time = 1e308 or more is not a finite number"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"fluid.density=1e400"}),
+                      Catch::StartsWith("--set fluid.density: fluid.density = 1e308 or more"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"walls.0.max=[0.4, -1e999]"}), Catch::Contains("-1e308 or less"));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"simulation.dt_max=nan"}), Catch::Contains("dt_max = nan is not a finite"));
+  }
   SECTION("an output interval of 0 names its key and line, or its --set") {
     const std::string p = test::write_temp("interval.toml", kValid + "[output]\nframe_interval = 0.05\nprobe_interval = 0.0\n");
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::StartsWith(p + ":21: output.probe_interval = 0 must be a positive time"));
