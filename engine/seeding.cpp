@@ -189,6 +189,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     return stand_off(q, foot, first * normal) || stand_off(q, foot, -first * normal);
   };
   std::vector<Vec<D>> points;
+  double top_row = -1e300;  // height (up . x) of the highest lattice row seeded
   for (long flat = 0; flat < total; ++flat) {
     long rest = flat / static_cast<long>(basis.size());
     const Vec<D>& fraction = basis[static_cast<std::size_t>(flat % static_cast<long>(basis.size()))];
@@ -199,13 +200,22 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     }
     // Points within l0/2 of the region's upper faces belong to the next region (kept l0/2 clear, as the lower faces are).
     if ((p.array() > hi.array() - 0.5 * l0 * (1.0 - kSeedClearanceSlack)).any()) continue;
-    if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0])) continue;
+    // A row whose height is a flat fill's height has half its cells below it, and is kept (the
+    // half-cell rule of the walls below); the slack makes that so whatever the round-off of the
+    // lattice sum (0.15 m at l0 = 0.02 m kept its row, 0.41 m did not). A tilted fill keeps the
+    // exact test: its validated seed (sloshing-free-2d, 3,001 particles) stays as it was.
+    const double level_slack = region.surface_slope == 0.0 ? kSeedClearanceSlack * l0 : 0.0;
+    if (region.kind != FluidRegion::Kind::box && up.dot(p) > region.level_at(p[0]) + level_slack) continue;
+    const double row_height = up.dot(p);  // before any move off a wall
     // One query per lattice point: its nearest wall within l0/2, if any.
     geometry::WallCandidate nearest{};  // read only when nearest_within found a wall
     const int nearest_wall = nearest_within(p, keep_out, nearest);
     const bool too_close = nearest_wall >= 0;
     if (too_close && nearest.distance <= kOnWallRatio * l0) {
-      if (seed_on_wall(p, nearest, nearest_wall)) points.push_back(p);
+      if (seed_on_wall(p, nearest, nearest_wall)) {
+        points.push_back(p);
+        top_row = std::max(top_row, row_height);
+      }
       continue;
     }
     const bool inside = in_region(p);
@@ -238,10 +248,20 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
       if (!move_out_of_guard_band(p)) continue;
     }
     points.push_back(p);
+    top_row = std::max(top_row, row_height);
   }
   if (points.empty())
     throw InputError("fluid.region holds no particle: it lies outside the tank, below the floor, or is thinner than l0");
-  if (region.kind != FluidRegion::Kind::box) {
+  if (region.kind != FluidRegion::Kind::box && region.surface_slope == 0.0) {
+    // A flat fill stands where its top row's cells end, half a row spacing above the row: the
+    // lattice holds whole rows, so a fill height between two row tops is rounded to the nearer
+    // (0.15 m at l0 = 0.02 m holds 8 rows, 0.16 m of water). The seeded level, not the asked one,
+    // is what the initial pressure and the run's reports must use (scene/build.cpp warns when
+    // they differ by more than kLevelRoundingWarning).
+    const bool rows_along_last_axis = std::abs(std::abs(up[D - 1]) - 1.0) < kAcrossGravity;
+    const double half_row = packing == Packing::close_packed && rows_along_last_axis ? 0.25 * cell_size[D - 1] : 0.5 * l0;
+    free_surface_level = top_row + half_row;
+  } else if (region.kind != FluidRegion::Kind::box) {
     free_surface_level = region.fill_height;
   } else {
     free_surface_level = -1e300;

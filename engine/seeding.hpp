@@ -27,7 +27,9 @@ struct FluidRegion {
 // Lattice points at min + (i + 1/2) l0: fills a box (every point must lie inside the tank) or the
 // tank's interior below fill_height. Points closer than l0/2 to any wall (an inner baffle) are
 // left out. Throws InputError when the box leaves the tank or nothing can be seeded.
-// free_surface_level receives the nominal height (up . x) of the free surface.
+// free_surface_level receives the height (up . x) of the free surface as seeded: for a flat fill,
+// half a row spacing above the top row (the fill height rounded to whole rows); for a tilted
+// fill, fill_height; for a box, its top.
 template <int D>
 std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& region, double l0, const Vec<D>& up,
                                Packing packing, double& free_surface_level);

@@ -119,6 +119,18 @@ Setup<D> build_setup(const Scene& scene) {
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", scene.path, e.what()));
   }
+  // A flat fill is seeded in whole rows: its level as seeded sets the initial pressure and the
+  // reports (engine/seeding.cpp). A rounding of more than a quarter spacing is said: the fluid's
+  // mass differs from the asked fill's by that layer (0.15 m at l0 = 0.02 m: 0.16 m, 6.7 % more).
+  constexpr double kLevelRoundingWarning = 0.25;  // of l0
+  if (region.kind != engine::FluidRegion::Kind::box && region.surface_slope == 0.0) {
+    if (std::abs(setup.free_surface_level - region.fill_height) > kLevelRoundingWarning * scene.model.l0)
+      setup.warnings.push_back(fmt::format("{}: fluid.region.fill_height = {} m is not a whole number of particle rows at l0 = {} m: the "
+                                           "fluid is seeded to {:.4g} m, and the run starts from that level (give a fill height that is, "
+                                           "or a finer l0)",
+                                           scene.path, region.fill_height, scene.model.l0, setup.free_surface_level));
+    region.fill_height = setup.free_surface_level;
+  }
   double lowest = 1e300;
   for (const Vec<D>& p : points) lowest = std::min(lowest, up.dot(p));
   const double height = setup.free_surface_level - (lowest - 0.5 * scene.model.l0);

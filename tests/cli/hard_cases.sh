@@ -41,6 +41,6 @@ check hard-baffle-2d 0.2 simulation.l0=0.01 simulation.end_time=1.0
 check hard-wedge-15-2d 0.2 simulation.l0=0.005 simulation.end_time=1.0
 check hard-gap-2d 0.15 simulation.end_time=0.5
 check dambreak-2d 0.3 simulation.l0=0.02 simulation.end_time=1.0
-check hard-mesh-refined-3d 0.15 simulation.l0=0.04 simulation.end_time=0.5
-check hard-mesh-coarse-3d 0.15 simulation.l0=0.04 simulation.end_time=0.5
+check hard-mesh-refined-3d 0.16 simulation.l0=0.04 simulation.end_time=0.5
+check hard-mesh-coarse-3d 0.16 simulation.l0=0.04 simulation.end_time=0.5
 exit $fail

@@ -189,11 +189,13 @@ TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene
 }
 
 TEST_CASE("a fluid smaller than one particle's neighbourhood builds, with a warning", "[scene]") {
-  // At l0 = 0.15 m the 0.4 x 0.2 m fill is 2 x 1 particles: fewer than N0 + 1 = 13.
+  // At l0 = 0.15 m the 0.4 x 0.2 m fill is 2 x 1 particles: fewer than N0 + 1 = 13. (Its one row
+  // also rounds the 0.2 m fill to 0.15 m, which has its own warning.)
   const scene::Scene coarse = scene::load_scene(test::write_temp("coarse.toml", kValid), {"simulation.l0=0.15"});
   const scene::Setup<2> s = scene::build_setup<2>(coarse);
-  REQUIRE(s.warnings.size() == 1);
-  CHECK_THAT(s.warnings[0], Catch::Contains("only 2 fluid particles") && Catch::Contains("lower simulation.l0"));
+  REQUIRE(s.warnings.size() == 2);
+  CHECK_THAT(s.warnings[0], Catch::Contains("seeded to 0.15 m"));
+  CHECK_THAT(s.warnings[1], Catch::Contains("only 2 fluid particles") && Catch::Contains("lower simulation.l0"));
   CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("fine.toml", kValid))).warnings.empty());
 }
 
@@ -303,4 +305,27 @@ TEST_CASE("a motion record that ends before the run is named in a warning", "[sc
   const std::string longer = test::write_temp("long-record.csv", "0 0 0 0 0 0 0\n0.2 0.001 0 0 0 0 0\n");
   const std::string covered = replaced(kValid, "max = [0.4, 0.4]\n", "max = [0.4, 0.4]\n[walls.motion]\nkind = \"tabulated\"\nfile = \"" + longer + "\"\n");
   CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("long-motion.toml", covered))).warnings.empty());
+}
+
+TEST_CASE("a flat fill is seeded in whole rows, and the run starts from the level as seeded", "[scene]") {
+  // l0 = 0.02 m, rows at 0.01, 0.03, ...: a fill of 0.21 m keeps the row at 0.21 (half its cells
+  // below the fill), so the water stands at 0.22 m; the initial pressure and the reported level
+  // use 0.22 m, and a warning says so. 0.205 m rounds to 0.20 m, within a quarter spacing: no word.
+  const double rho_g = 1000.0 * 9.81;
+  struct Case { const char* fill; double seeded; bool warned; };
+  for (const Case c : {Case{"0.21", 0.22, true}, Case{"0.205", 0.20, false}, Case{"0.2", 0.20, false}}) {
+    const scene::Scene sc = scene::load_scene(test::write_temp("rows.toml", kValid), {std::string("fluid.region.fill_height=") + c.fill});
+    const scene::Setup<2> setup = scene::build_setup<2>(sc);
+    INFO("fill " << c.fill);
+    CHECK(setup.free_surface_level == Approx(c.seeded).margin(1e-12));
+    CHECK(setup.warnings.size() == (c.warned ? 1u : 0u));
+    if (c.warned) CHECK_THAT(setup.warnings[0], Catch::Contains("is not a whole number of particle rows") && Catch::Contains("seeded to 0.22 m"));
+    double top = -1.0;
+    for (std::size_t i = 0; i < setup.particles.size(); ++i) {
+      const double y = setup.particles.position[i].y();
+      top = std::max(top, y);
+      CHECK(setup.particles.pressure[i] == Approx(rho_g * (c.seeded - y)).margin(1e-9));
+    }
+    CHECK(top + 0.01 == Approx(c.seeded).margin(1e-12));
+  }
 }
