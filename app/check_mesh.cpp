@@ -5,6 +5,7 @@
 #include "render/mesh_preview.hpp"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -83,16 +84,20 @@ int check_mesh_command(const CheckMeshFlags& f) {
     std::printf("  \"bounds_min\": [%.9g, %.9g, %.9g],\n  \"bounds_max\": [%.9g, %.9g, %.9g],\n", r.bounds.min.x(), r.bounds.min.y(),
                 r.bounds.min.z(), r.bounds.max.x(), r.bounds.max.y(), r.bounds.max.z());
     std::printf("  \"units_guess\": \"%s\",\n  \"suggested_scale\": %.9g,\n", r.units_guess.c_str(), r.suggested_scale);
-    std::printf("  \"duplicate_vertices\": %zu,\n  \"degenerate_triangles\": %zu,\n  \"boundary_edges\": %zu,\n  \"open_loops\": %zu,\n"
-                "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"signed_volume_m3\": %.9g,\n",
-                r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
-                r.inconsistent_edges, r.signed_volume);
-    // Quantities not computed are null (no fill asked, a flipped mesh, no l0 for the particle count).
+    // Quantities not computed are null (no fill asked, a flipped mesh, no l0 for the particle count),
+    // and so is the volume of a surface that encloses none (open, non-manifold or flipped), as the
+    // text report's "none" / "not defined".
     auto number_or_null = [](double x, bool known) { return known ? fmt::format("{:.9g}", x) : std::string("null"); };
+    const bool encloses = r.boundary_edges == 0 && r.non_manifold_edges == 0 && r.inconsistent_edges == 0;
+    std::printf("  \"duplicate_vertices\": %zu,\n  \"degenerate_triangles\": %zu,\n  \"boundary_edges\": %zu,\n  \"open_loops\": %zu,\n"
+                "  \"non_manifold_edges\": %zu,\n  \"inconsistent_edges\": %zu,\n  \"overlapping_parts\": %zu,\n  \"signed_volume_m3\": %s,\n",
+                r.duplicate_vertices, r.degenerate_triangles, r.boundary_edges, r.open_loops, r.non_manifold_edges,
+                r.inconsistent_edges, r.overlapping_parts, number_or_null(r.signed_volume, encloses).c_str());
     const bool filled = r.fluid_volume >= 0.0;
     std::printf("  \"fill_height_m\": %s,\n  \"fluid_volume_m3\": %s,\n  \"fill_estimated\": %s,\n  \"particles_estimate\": %s,\n",
                 number_or_null(r.fill_height, filled).c_str(), number_or_null(r.fluid_volume, filled).c_str(), r.fill_estimated ? "true" : "false",
-                number_or_null(r.particles_estimate, filled && r.particles_estimate >= 0.0).c_str());
+                // a count: whole, as the text report's "about N particles"
+                number_or_null(std::round(r.particles_estimate), filled && r.particles_estimate >= 0.0).c_str());
     std::printf("  \"sharp_concave_edges\": %zu,\n  \"narrow_gaps\": %zu,\n  \"large_triangles\": %zu,\n  \"small_triangles\": %zu,\n",
                 r.sharp_concave_edges, r.narrow_gaps, r.large_triangles, r.small_triangles);
     std::printf("  \"findings\": [");

@@ -75,6 +75,10 @@ expect wrong-extension.ply 2 "cannot be read"
 json=$("$slosh" check-mesh "$work/flipped.obj" --json --fill-ratio 0.5 --l0 0.05)
 python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["inconsistent_edges"]==3 and r["exit_status"]==1, r' "$json" \
   && echo "ok   --json" || { echo "FAIL --json: $json"; fail=1; }
+# An open surface encloses no volume: null in the JSON, as "none" in the text; a count is whole.
+json=$("$slosh" check-mesh "$work/open.obj" --json --fill-ratio 0.5 --l0 0.05)
+python3 -c 'import json,sys; r=json.loads(sys.argv[1]); assert r["signed_volume_m3"] is None and r["particles_estimate"] == int(r["particles_estimate"]), r' "$json" \
+  && echo "ok   --json: an open mesh has no volume" || { echo "FAIL --json open mesh: $json"; fail=1; }
 "$slosh" check-mesh "$work/inside-out.obj" --repair "$work/fixed.stl" > /dev/null 2>&1
 expect fixed.stl 0 "enclosed volume 1 m^3 (normals outward)"
 # The repair is written as binary STL: a name promising another format is refused.
