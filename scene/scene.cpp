@@ -230,7 +230,9 @@ void apply_override(Value& root, const std::string& text) {
     if (last) {
       table[p] = parsed;
     } else {
-      if (!table.count(p)) table[p] = toml::table{};
+      // A table the override creates carries the --set's name as its location, so that an error
+      // about it (an unknown key) names the --set rather than "unknown file".
+      if (!table.count(p)) table[p] = parse_as("{}").as_table().at("v");
       node = &table[p];
     }
   }

@@ -111,6 +111,10 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     const std::string p = test::write_temp("beta.toml", kValid + "[model]\nbeta1 = 1.5\n");
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("model.beta1"));
   }
+  SECTION("an unknown table given by --set is named by its --set") {
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"nosuch.key=1"}),
+                      Catch::StartsWith("--set nosuch.key: unknown key 'nosuch'"));
+  }
   SECTION("a number beyond a double's range is refused, not read as 1.8e308") {
     // toml11 reads 1e400 as the largest double: as an end time the run never ended.
     const std::string p = test::write_temp("huge.toml", replaced(kValid, "end_time = 0.1", "end_time = 1e400"));
