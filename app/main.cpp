@@ -3,6 +3,7 @@
 #include "app/render.hpp"
 #include "app/cli_checks.hpp"
 #include "app/run.hpp"
+#include "app/version.hpp"
 #include "render/commands.hpp"
 #include "core/error.hpp"
 
@@ -16,6 +17,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"slosh: MPS sloshing and tank-flow analysis with polygon (G-StoP) walls"};
   app.require_subcommand(1);
+  app.set_version_flag("--version,-V", std::string("slosh ") + slosh::app::version());
 
   std::string scene_path, out_dir;
   std::vector<std::string> overrides;
@@ -23,7 +25,7 @@ int main(int argc, char** argv) {
   bool quiet = false, trace = false;
   CLI::App* run = app.add_subcommand("run", "Run a scene to its end time and write a run folder (frames.h5, frames.xdmf, probes.csv, summary.json)");
   run->add_option("SCENE", scene_path, "Scene file (TOML)")->required();
-  run->add_option("--out,-o", out_dir, "Run folder (default: runs/<scene name>)");
+  CLI::Option* out_option = run->add_option("--out,-o", out_dir, "Run folder (default: runs/<scene name>)");
   run->add_option("--set,-s", overrides, "Override a scene value, KEY=VALUE in TOML syntax (repeatable), e.g. --set simulation.l0=0.005");
   run->add_option("--threads,-j", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(slosh::app::positive());
   run->add_flag("--quiet,-q", quiet, "No progress line");
@@ -62,6 +64,8 @@ int main(int argc, char** argv) {
       check.options.fill_height = fill_height;
       return slosh::app::check_mesh_command(check);
     }
+    if (out_option->count() > 0 && out_dir.empty())
+      throw slosh::InputError("--out: the folder is an empty path; give one, or leave --out out for runs/<scene name>");
     if (threads > 0) omp_set_num_threads(threads);
     const slosh::scene::Scene scene = slosh::scene::load_scene(scene_path, overrides);
     // A bad [render] table fails now, not after the run: the file as written (its lines), then

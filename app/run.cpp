@@ -1,5 +1,6 @@
 #include "app/run.hpp"
 
+#include "app/version.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "core/timer.hpp"
@@ -252,6 +253,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
+  sim.clear_phase_times();  // summary.json's phases sum to at most wall_time_s
   Stopwatch wall;
   double output_seconds = 0.0;
   {
@@ -343,6 +345,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     js << "  " << json_string(key) << ": " << value << (last ? "\n" : ",\n");
   };
   field("scene", json_string(scene.name));
+  field("slosh_version", json_string(version()));  // the build that made the run: version and commit
   field("dimension", std::to_string(D));
   field("wall_model", json_string(scene.model.wall_model));
   field("moving_walls", any_moving ? "true" : "false");

@@ -76,6 +76,9 @@ class Simulation {
   const ParticleSet<D>& particles() const { return particles_; }
   ParticleSet<D>& particles() { return particles_; }
   const PhaseTimes& phase_times() const { return times_; }
+  // Forgets the phase times so far (the constructor's wall queries and initial surface): the
+  // runner's phases then cover its stepping loop alone, which its wall time measures.
+  void clear_phase_times() { times_ = PhaseTimes{}; }
   const WallQueryStats& wall_query_totals() const { return query_totals_; }
   const WallContacts<D>& contacts() const { return contacts_; }
 

@@ -68,5 +68,9 @@ expect_option_error threads-zero "greater than 0, got '0'" run "$good" --threads
 expect_option_error unknown-option "" run "$good" --no-such-option
 expect_option_error no-scene "SCENE" run
 [ -e "$work/t0" ] && { echo "FAIL threads-zero: left a run folder behind"; fail=1; }
+expect_option_error empty-out "an empty path" run "$good" --out ""
 "$slosh" run --help > /dev/null || { echo "FAIL run --help"; fail=1; }
+# --version names the build: the version and the commit it was built from.
+version=$("$slosh" --version) && grep -Eq '^slosh [0-9]+\.[0-9]+\.[0-9]+ \((commit [0-9a-f]{12}|unknown commit)' <<<"$version" \
+  && echo "ok   --version: $version" || { echo "FAIL --version: '$version'"; fail=1; }
 exit $fail

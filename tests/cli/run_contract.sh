@@ -11,12 +11,15 @@ for f in frames.h5 frames.xdmf probes.csv summary.json scene.toml; do
   [ -s "$work/run/$f" ] || { echo "FAIL: $f missing"; exit 1; }
 done
 head -1 "$work/run/probes.csv" | grep -qx 'time,bottom_centre' || { echo "FAIL: probes.csv header"; exit 1; }
-for key in particles steps wall_time_s us_per_particle_step particles_lost ppe_iterations_mean ppe_iterations_max completed; do
+for key in slosh_version particles steps wall_time_s us_per_particle_step particles_lost ppe_iterations_mean ppe_iterations_max completed; do
   grep -q "\"$key\"" "$work/run/summary.json" || { echo "FAIL: summary.json lacks $key"; exit 1; }
 done
 grep -q '"completed": true' "$work/run/summary.json" || { echo "FAIL: run did not complete"; exit 1; }
 grep -q '"particles_lost": 0' "$work/run/summary.json" || { echo "FAIL: particles lost"; exit 1; }
 grep -q 'frames.h5:/frames/000000/position' "$work/run/frames.xdmf" || { echo "FAIL: xdmf index"; exit 1; }
+# The phases are parts of the stepping loop that wall_time_s measures: they cannot add up to more.
+/usr/bin/python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); t = sum(s["phase_seconds"].values())
+assert t <= s["wall_time_s"], (t, s["wall_time_s"])' "$work/run/summary.json" || { echo "FAIL: phase_seconds sum past wall_time_s"; exit 1; }
 if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
   /usr/bin/python3 - "$work/run/frames.h5" <<'PY'
 import sys, h5py
