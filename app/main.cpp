@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
   cm->add_option("--l0", check.options.l0, "Particle spacing (m) for the hard-spot checks and the particle count")->check(slosh::app::positive());
   cm->add_option("--scale", check.scale, "Multiply coordinates by this (0.001 for millimetres)")->check(slosh::app::positive());
   auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(CLI::Range(0.0, 1.0));
-  cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
+  auto* fh = cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
+  cm->add_flag("--open", check.options.open_wall, "The mesh is an open wall (a baffle or plate, closed = false in a scene): its rim's "
+               "boundary edges and its orientation are expected")->excludes(fr)->excludes(fh);
   cm->add_flag("--json", check.json, "Machine-readable report");
   cm->add_option("--preview", check.preview_out, "Write a PNG of the mesh with problem edges marked: boundary red, non-manifold magenta, "
                  "inconsistent orientation orange, degenerate triangles yellow");

@@ -225,7 +225,7 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
   }
 
   // Fill.
-  const bool fill_asked = std::isfinite(o.fill_height) || o.fill_ratio >= 0.0;
+  const bool fill_asked = !o.open_wall && (std::isfinite(o.fill_height) || o.fill_ratio >= 0.0);  // an open wall holds no fill
   if (closed && consistent && fill_asked) {
     r.fill_height = std::isfinite(o.fill_height) ? o.fill_height : r.bounds.min.z() + o.fill_ratio * (r.bounds.max.z() - r.bounds.min.z());
     const double sign = r.signed_volume < 0 ? -1.0 : 1.0;
@@ -294,16 +294,22 @@ MeshReport check_mesh(const TriangleMesh& raw, const MeshCheckOptions& o, bool i
     r.verdict = std::max(r.verdict, v);
   };
   if (r.triangles == 0) add(Verdict::unusable, "the mesh has no triangles", "export the tank as a surface mesh");
-  if (r.boundary_edges > 0)
+  if (o.open_wall) {
+    if (r.boundary_edges > 0)
+      add(Verdict::usable, fmt::format("open wall: {} boundary edges in {} loop(s), its rim", r.boundary_edges, r.open_loops), "nothing to do");
+    if (r.non_manifold_edges > 0)
+      add(Verdict::warnings, fmt::format("{} non-manifold edges (shared by more than two triangles)", r.non_manifold_edges),
+          "check that the wall's sheets are meant to meet there");
+  } else if (r.boundary_edges > 0)
     add(Verdict::unusable, fmt::format("not watertight: {} boundary edges in {} open loop(s)", r.boundary_edges, r.open_loops),
         "close the holes in the CAD tool (a tank must enclose its fluid); an open baffle belongs in a wall with closed = false");
-  if (r.non_manifold_edges > 0)
+  if (r.non_manifold_edges > 0 && !o.open_wall)
     add(Verdict::unusable, fmt::format("{} non-manifold edges (shared by more than two triangles)", r.non_manifold_edges),
         "separate the touching bodies or merge them into one closed shell");
-  if (r.inconsistent_edges > 0)
+  if (r.inconsistent_edges > 0 && !o.open_wall)
     add(Verdict::warnings, fmt::format("inconsistent orientation across {} edges (flipped triangles)", r.inconsistent_edges),
         "run check-mesh --repair OUT to orient every part consistently");
-  if (closed && consistent && r.signed_volume < 0)
+  if (closed && consistent && r.signed_volume < 0 && !o.open_wall)
     add(Verdict::warnings, "normals point into the enclosed volume (inside-out)", "run check-mesh --repair OUT to flip them outward");
   if (r.duplicate_vertices > 0 && is_indexed_format)
     add(Verdict::warnings, fmt::format("{} duplicate vertices (same position, separate index)", r.duplicate_vertices),

@@ -19,6 +19,10 @@ struct MeshCheckOptions {
   // 40^3 = 64 000 winding-number queries at most, a fraction of a second on 20k triangles, and the
   // volume good to about one cell layer over the wetted surface.
   int open_fill_cells = 40;
+  // An open wall (a baffle or plate, closed = false in a scene): its boundary edges are its rim,
+  // and it encloses nothing, so holes, orientation and volume are no defects (notes instead);
+  // non-manifold edges stay a warning (G-StoP takes closest points on any surface).
+  bool open_wall = false;
 };
 
 enum class Verdict { usable = 0, warnings = 1, unusable = 2 };

@@ -34,7 +34,9 @@ Setup<D> build_setup(const Scene& scene) {
                                                            : geometry::load_mesh(w.file, w.scale);
         if (w.shape == "mesh") {
           // The same checks as `slosh check-mesh`: a tank that cannot hold fluid is refused.
-          const geometry::MeshReport report = geometry::check_mesh(mesh, {}, false);
+          geometry::MeshCheckOptions checks;
+          checks.open_wall = !w.is_closed;  // a baffle's rim is no hole (and its warning would say to declare it open)
+          const geometry::MeshReport report = geometry::check_mesh(mesh, checks, false);
           for (const auto& f : report.findings) {
             if (f.severity == geometry::Verdict::unusable && w.is_closed)
               throw InputError(fmt::format("{} ({}); {}. Run slosh check-mesh {} for the full report", f.what, w.file, f.action, w.file));

@@ -266,3 +266,22 @@ TEST_CASE("overlapping parts, fills without particles and sub-millimetre models 
   for (auto& v : tiny.vertices) v *= 1e-9;
   CHECK(has(check(tiny, true), "smaller than any tank"));
 }
+
+TEST_CASE("an open wall's rim is no defect when the mesh is checked as an open wall", "[mesh_check]") {
+  // A 0.2 m square plate (a baffle): as a tank it is not watertight, as an open wall it is usable.
+  TriangleMesh plate;
+  plate.vertices = {Vec3(0, 0, 0), Vec3(0.2, 0, 0), Vec3(0.2, 0, 0.2), Vec3(0, 0, 0.2)};
+  plate.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const MeshReport tank = check(plate, true);
+  CHECK(tank.verdict == Verdict::unusable);
+  MeshCheckOptions open;
+  open.open_wall = true;
+  open.fill_ratio = 0.5;  // an open wall holds no fill: ignored
+  const MeshReport wall = check(plate, true, open);
+  CHECK(wall.verdict == Verdict::usable);
+  CHECK(wall.boundary_edges == 4);
+  CHECK(wall.fluid_volume < 0.0);
+  bool rim_noted = false;
+  for (const auto& f : wall.findings) rim_noted |= f.what.find("open wall: 4 boundary edges") != std::string::npos;
+  CHECK(rim_noted);
+}
