@@ -394,6 +394,13 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     std::fprintf(stderr, "%s: %zu particles, %zu steps, %.1f s wall, %.3g us/particle-step, PPE %.1f it mean, %zu lost -> %s\n",
                  completed ? "completed" : "stopped", n, sim.steps(), wall_time, 1e6 * wall_time / (steps * double(n)),
                  double(ppe_iter_sum) / steps, lost, flags.out_dir.c_str());
+  // Steps whose pressure solve stopped short of its tolerance carry pressures that are not the
+  // method's: said even with --quiet (a warning, as the scene's own), with the worst residual.
+  if (ppe_failures > 0)
+    std::fprintf(stderr, "slosh: warning: the pressure solve did not reach its tolerance (model.ppe_tolerance = %g) in %d of %zu steps "
+                 "(largest residual %.3g): those steps' pressures are approximate; raise model.ppe_max_iterations (now %d), or look "
+                 "for a blown-up state\n",
+                 scene.model.ppe_tolerance, ppe_failures, sim.steps(), ppe_residual_max, scene.model.ppe_max_iterations);
   if (!completed) {
     std::fprintf(stderr, "slosh: run stopped early: %s\n", stop_reason.c_str());
     return 3;
