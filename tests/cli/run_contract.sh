@@ -17,9 +17,10 @@ done
 grep -q '"completed": true' "$work/run/summary.json" || { echo "FAIL: run did not complete"; exit 1; }
 grep -q '"particles_lost": 0' "$work/run/summary.json" || { echo "FAIL: particles lost"; exit 1; }
 grep -q 'frames.h5:/frames/000000/position' "$work/run/frames.xdmf" || { echo "FAIL: xdmf index"; exit 1; }
-# A pressure solve cut short (2 iterations) is said, with the count of such steps, even with -q.
-msg=$("$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/short-solve" -q --set simulation.l0=0.04 \
-  --set simulation.end_time=0.01 --set model.ppe_max_iterations=2 2>&1)
+# A pressure solve cut short (2 iterations; at l0 = 0.02 m the dam break has more unknowns than
+# the AMG's direct coarse level, which would solve it in one) is said, with the count of such steps, even with -q.
+msg=$("$slosh" run "$root/scenarios/dambreak-2d.toml" --out "$work/short-solve" -q --set simulation.l0=0.02 \
+  --set simulation.end_time=0.02 --set model.ppe_max_iterations=2 2>&1)
 grep -q "the pressure solve did not reach its tolerance" <<<"$msg" || { echo "FAIL: an unconverged PPE went unreported: $msg"; exit 1; }
 # The phases are parts of the stepping loop that wall_time_s measures: they cannot add up to more.
 /usr/bin/python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); t = sum(s["phase_seconds"].values())
