@@ -80,6 +80,18 @@ RunGeometry run_geometry(const output::RunReader& reader, const SceneRender& sce
 // frame: frames are not evenly spaced (each is the first step past its interval, frame_times add
 // their own, a stopped run ends on its last state), so a tolerance of half the mean gap refused
 // times that lie between two frames.
+// Refuses a time beyond half the first or last frame gap from the run's ends (what: how the
+// message names the time's source).
+void check_within_run(const std::vector<double>& run_times, double t, const std::string& what) {
+  constexpr double kTimeSlack = 1e-9;  // s, a time printed to the frame's digits
+  const std::size_t n = run_times.size();
+  const double before = n > 1 ? 0.5 * (run_times[1] - run_times[0]) : 0.0;
+  const double after = n > 1 ? 0.5 * (run_times[n - 1] - run_times[n - 2]) : 0.0;
+  if (n == 0 || t < run_times.front() - before - kTimeSlack || t > run_times.back() + after + kTimeSlack)
+    throw InputError(fmt::format("{}: no frame near t = {} s (the run has {} frames, t = {:.4g} .. {:.4g} s)", what, t, n,
+                                 n ? run_times.front() : 0.0, n ? run_times.back() : 0.0));
+}
+
 std::vector<int> select_frames(const std::vector<double>& run_times, const std::vector<double>& times, int every) {
   std::vector<int> frames;
   const int n = static_cast<int>(run_times.size());
@@ -87,13 +99,8 @@ std::vector<int> select_frames(const std::vector<double>& run_times, const std::
     for (int k = 0; k < n; k += every) frames.push_back(k);
     return frames;
   }
-  constexpr double kTimeSlack = 1e-9;  // s, a time printed to the frame's digits
-  const double before = n > 1 ? 0.5 * (run_times[1] - run_times[0]) : 0.0;
-  const double after = n > 1 ? 0.5 * (run_times[n - 1] - run_times[n - 2]) : 0.0;
   for (double t : times) {
-    if (t < run_times.front() - before - kTimeSlack || t > run_times.back() + after + kTimeSlack)
-      throw InputError(fmt::format("--times: no frame near t = {} s (the run has {} frames, t = {:.4g} .. {:.4g} s)", t, n,
-                                   run_times.front(), run_times.back()));
+    check_within_run(run_times, t, "--times");
     int best = 0;
     for (int k = 1; k < n; ++k)
       if (std::abs(run_times[k] - t) < std::abs(run_times[best] - t)) best = k;
@@ -237,7 +244,11 @@ int render_command(const RenderCommand& cmd) {
   if (!cmd.footage_csv.empty()) {
     rule = parse_mask_rule(cmd.mask_rule);
     footage = read_footage_csv(cmd.footage_csv);
-    for (const auto& f : footage) read_image(f.file);  // each footage frame is read once up front
+    for (const auto& f : footage) {
+      read_image(f.file);  // each footage frame is read once up front
+      // A shot after the run (or before it) has no frame to compare with: as --times refuses it.
+      check_within_run(reader.times(), f.time, fmt::format("{}: footage {}", cmd.footage_csv, f.file));
+    }
   } else {
     frames = select_frames(reader.times(), cmd.times, cmd.every);
   }

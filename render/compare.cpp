@@ -72,7 +72,9 @@ MaskRule parse_mask_rule(const std::string& text) {
   rule.kind = MaskRule::Kind::key;
   for (int c = 0; c < 3; ++c) rule.key[c] = static_cast<std::uint8_t>(std::stoi(hex.substr(2 * c, 2), nullptr, 16));
   rule.threshold = parse_number(rest.substr(second + 1), help);
-  if (rule.threshold <= 0.0) throw InputError(help);
+  // The distance is between colours with channels in 0..1: sqrt(3) is the largest there is, and
+  // a threshold above it takes every pixel for liquid (60 did).
+  if (rule.threshold <= 0.0 || rule.threshold > std::sqrt(3.0)) throw InputError(help);
   return rule;
 }
 

@@ -166,6 +166,9 @@ RenderOptions resolve(const RenderSettings& scene, const RenderSettings& cli) {
   if (cli.preset && !cli.position) o.camera.position.reset();
   if (cli.preset && !cli.target) o.camera.target.reset();
   if (cli.preset && !cli.up) o.camera.up.reset();
+  // A field named on the command line drops the scene's range, which is in the scene field's unit
+  // (a speed range of 0..0.05 m/s saturated every particle of a pressure render).
+  if (cli.field && !cli.range && (!scene.field || *cli.field != *scene.field)) o.range.reset();
   return o;
 }
 

@@ -89,5 +89,8 @@ printf 'file,time\nbroken.png,0.02\n' > "$work/shots/bad.csv"
 echo "not a png" > "$work/shots/broken.png"
 expect_error bad-footage "broken.png: is neither PNG nor JPEG" "$work/badcmp" "$work/run" --footage "$work/shots/bad.csv" --out "$work/badcmp"
 expect_error bad-mask-rule "mask rule 'grey' is not understood" "$work/badcmp" "$work/run" --footage "$work/shots/footage.csv" --mask-rule grey --out "$work/badcmp"
+expect_error far-key-distance "mask rule 'key:0000ff:60' is not understood" "$work/badcmp" "$work/run" --footage "$work/shots/footage.csv" --mask-rule key:0000ff:60 --out "$work/badcmp"
+printf 'file,time\nframe-000001.png,5\n' > "$work/shots/late.csv"
+expect_error late-footage "late.csv: footage" "$work/badcmp" "$work/run" --footage "$work/shots/late.csv" --out "$work/badcmp"
 "$slosh" render --help > /dev/null || { echo "FAIL render --help"; fail=1; }
 exit $fail

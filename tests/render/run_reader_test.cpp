@@ -106,6 +106,14 @@ ride_with = "tank"
   CHECK(o.camera.position == render::Vec3{1.0, 2.0, 3.0});
   CHECK(o.camera.fov_deg == 30.0);
   CHECK(o.camera.ride_with_tank);
+  // The scene's range is in its field's unit (speed): another field on the command line drops it,
+  // the same field keeps it, and a range given with the field is taken.
+  CHECK_FALSE(o.range.has_value());
+  cli.field = "speed";
+  CHECK(render::resolve(scene.settings, cli).range == std::array<double, 2>{0.0, 2.0});
+  cli.field = "pressure";
+  cli.range = std::array<double, 2>{0.0, 500.0};
+  CHECK(render::resolve(scene.settings, cli).range == std::array<double, 2>{0.0, 500.0});
   const std::string bad = test::write_temp("render-bad.toml", "[render]\nmode = \"spheres\"\nzoom = 2\n");
   CHECK_THROWS_WITH(render::read_scene_render(bad), Catch::Contains("render-bad.toml:3") && Catch::Contains("render.zoom"));
   const std::string bad_field = test::write_temp("render-field.toml", "[render]\nfield = \"vorticity\"\n");
