@@ -35,8 +35,10 @@ SWING_LIMIT = 0.03  # a probe sample this far off rho g h counts as missed: the 
 
 def probe_errors(t, p, end):
     t, p = np.asarray(t), np.asarray(p)
-    last = (t >= end - 0.5) & (t <= end + 1e-6)
-    window = (t >= 1.0) & (t <= end + 1e-6)
+    # A run ends at its first step past end, so its last rows may lie just beyond it. The windows
+    # start after the start's transient (1 s), or at half a shorter run.
+    last = t >= end - min(0.5, 0.5 * end)
+    window = t >= min(1.0, 0.5 * end)
     err_final = abs(p[last].mean() - THEORY) / THEORY
     err_max = np.max(np.abs(p[window] - THEORY)) / THEORY
     dt = np.median(np.diff(t))
@@ -48,7 +50,7 @@ def probe_errors(t, p, end):
     # SWING_LIMIT off, and the rms swing about its own mean over [2, end] s (isolated jumps give a
     # small share and a large maximum; a swinging field gives a large share).
     beyond = float(np.mean(np.abs(p[window] - THEORY) / THEORY > SWING_LIMIT))
-    settled = (t >= 2.0) & (t <= end + 1e-6)
+    settled = t >= min(2.0, 0.5 * end)
     swing = float(np.std(p[settled]) / THEORY) if settled.any() else math.nan
     # The rms error over [1, end] s: bias and swing together, from every sample rather than the last
     # 0.5 s (whose mean can pass near zero where two errors of opposite sign cancel at one l0).
@@ -81,8 +83,12 @@ def main():
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     os.makedirs(args.out, exist_ok=True)
     rows, series = [], {}
+    if not args.end > 0:
+        ap.error(f"--end {args.end:g}: give a positive end time in seconds")
     for dim in [int(d) for d in args.dims.split(",")]:
         for angle in [int(a) for a in args.angles.split(",")]:
+            if not os.path.isfile(os.path.join(ROOT, "scenarios", f"hydrostatic-{angle}-{dim}d.toml")):
+                ap.error(f"--angles {angle} with --dims {dim}: no scenarios/hydrostatic-{angle}-{dim}d.toml (the corner tanks are 90, 45 and 30 degrees)")
             for model, stamp in [(m, st) for m in args.models.split(",") for st in
                                  (args.stamps.split(",") if m == "gstop" else ["-"])]:
                 label = model if stamp in ("-", "layered") else f"{model}-{stamp}"
@@ -128,8 +134,10 @@ def main():
         w.writerows(rows)
     orders = []
     with open(os.path.join(args.out, "corner-study.md"), "w") as f:
-        f.write(f"Bottom-centre pressure against rho g h = {THEORY:.0f} Pa; error_5s: mean over the last 0.5 s; "
-                f"error_max: over t in [1, {args.end:g}] s (raw samples, and a {SMOOTHING_S:g} s running mean).\n\n")
+        # The column names keep the default run's windows (5 s); the text gives the ones used.
+        f.write(f"Bottom-centre pressure against rho g h = {THEORY:.0f} Pa; error_5s: mean over the last "
+                f"{min(0.5, 0.5 * args.end):g} s; error_max and error_rms: over t in [{min(1.0, 0.5 * args.end):g}, {args.end:g}] s "
+                f"(raw samples, and a {SMOOTHING_S:g} s running mean); swing_rms: over [{min(2.0, 0.5 * args.end):g}, {args.end:g}] s.\n\n")
         f.write("| " + " | ".join(keys) + " |\n|" + "---|" * len(keys) + "\n")
         for r in rows:
             f.write("| " + " | ".join(str(r[k]) for k in keys) + " |\n")

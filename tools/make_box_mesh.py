@@ -2,6 +2,7 @@
 """Writes a closed, outward-oriented box as a binary STL, each face split into an n x m grid of
 quads (2 triangles each): the tanks of the over-refined and coarse mesh hard cases.
 Usage: tools/make_box_mesh.py OUT.stl LX LY LZ NX NY NZ   (metres; subdivisions per axis)"""
+import argparse
 import struct
 import sys
 
@@ -33,6 +34,21 @@ def main(out, lx, ly, lz, nx, ny, nz):
     print(f"{out}: {len(tris)} triangles")
 
 
+def positive(kind):
+    def parse(text):
+        v = kind(text)
+        if not v > 0:
+            raise argparse.ArgumentTypeError(f"{text}: must be greater than 0")
+        return v
+    return parse
+
+
 if __name__ == "__main__":
-    a = sys.argv[1:]
-    main(a[0], *map(float, a[1:4]), *map(int, a[4:7]))
+    ap = argparse.ArgumentParser(description=__doc__.split("Usage:")[0].strip())
+    ap.add_argument("out", metavar="OUT.stl")
+    for name in ("lx", "ly", "lz"):
+        ap.add_argument(name, type=positive(float), metavar=name.upper(), help="edge length (m)")
+    for name in ("nx", "ny", "nz"):
+        ap.add_argument(name, type=positive(int), metavar=name.upper(), help="subdivisions along the axis (1 or more)")
+    a = ap.parse_args()
+    sys.exit(main(a.out, a.lx, a.ly, a.lz, a.nx, a.ny, a.nz))

@@ -94,5 +94,9 @@ def main(path):
 
 
 if __name__ == "__main__":
+    import argparse
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    main(sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "assets", "wine-glass.stl"))
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out", nargs="?", metavar="OUT.stl", default=os.path.join(root, "assets", "wine-glass.stl"),
+                    help="where to write the STL (default: assets/wine-glass.stl)")
+    main(ap.parse_args().out)
