@@ -270,10 +270,15 @@ int render_command(const RenderCommand& cmd) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the output folder: {}", out_dir, ec.message()));
-  if (!cmd.quiet)
-    std::fprintf(stderr, "slosh render: %zu frames, %s, %s %.4g .. %.4g, %d x %d, %dD -> %s\n", frames.size(),
-                 options.mode == Mode::spheres ? "spheres" : "surface", options.field == Field::none ? "field none" : field_title(options.field),
-                 (*options.range)[0], (*options.range)[1], options.width, options.height, geometry.dimension, out_dir.c_str());
+  if (!cmd.quiet) {
+    // The surface mode draws the liquid in one colour: no field, no range to name.
+    const std::string colouring = options.mode == Mode::surface ? std::string("surface")
+                                  : options.field == Field::none
+                                      ? std::string("spheres, field none")
+                                      : fmt::format("spheres, {} {:.4g} .. {:.4g}", field_title(options.field), (*options.range)[0], (*options.range)[1]);
+    std::fprintf(stderr, "slosh render: %zu frames, %s, %d x %d, %dD -> %s\n", frames.size(), colouring.c_str(), options.width,
+                 options.height, geometry.dimension, out_dir.c_str());
+  }
   Stopwatch clock;
   std::vector<std::string> files;
   for (int k : frames) {
