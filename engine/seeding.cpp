@@ -99,7 +99,9 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   // had gaps of 0.015 and 0.035 m, and reached 0.075 m/s rms and a 70 N/m side load within 1 s.
   // Along gravity the first row stays l0/2 above the floor (the fill height sets the top).
   Vec<D> shift = Vec<D>::Zero();
-  for (int a = 0; a < D; ++a) {
+  // A box region is placed by its corners (a dam-break column against a wall starts l0/2 from
+  // it): only a tank's or a vessel's fill is centred.
+  for (int a = 0; a < D && region.kind != FluidRegion::Kind::box; ++a) {
     if (std::abs(up[a]) > kAcrossGravity) continue;
     double first = 1e300, last = -1e300;
     for (const Vec<D>& f : basis) {
@@ -258,9 +260,19 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     // (0.15 m at l0 = 0.02 m holds 8 rows, 0.16 m of water). The seeded level, not the asked one,
     // is what the initial pressure and the run's reports must use (scene/build.cpp warns when
     // they differ by more than kLevelRoundingWarning).
-    const bool rows_along_last_axis = std::abs(std::abs(up[D - 1]) - 1.0) < kAcrossGravity;
-    const double half_row = packing == Packing::close_packed && rows_along_last_axis ? 0.25 * cell_size[D - 1] : 0.5 * l0;
-    free_surface_level = top_row + half_row;
+    // Rows are level only when gravity runs along a lattice axis; under a tilted gravity the
+    // highest point lies at the fill height itself, and the fill height stands.
+    int vertical = -1;
+    for (int a = 0; a < D; ++a)
+      if (std::abs(std::abs(up[a]) - 1.0) < kAcrossGravity) vertical = a;
+    if (vertical >= 0) {
+      // Half a row spacing: l0/2 on the square lattice; a quarter of the cell on the close
+      // packings, whose cells hold two rows along every axis.
+      const double half_row = packing == Packing::close_packed ? 0.25 * cell_size[vertical] : 0.5 * l0;
+      free_surface_level = top_row + half_row;
+    } else {
+      free_surface_level = region.fill_height;
+    }
   } else if (region.kind != FluidRegion::Kind::box) {
     free_surface_level = region.fill_height;
   } else {

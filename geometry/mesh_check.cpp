@@ -30,7 +30,8 @@ constexpr double kMillimetreExtent = 20.0;
 // Extents below this are no tank (a scale applied twice, or micrometres read as metres): 1 mm
 // holds no sloshing a particle method resolves at any l0 a run can afford.
 constexpr double kSmallestTankExtent = 1e-3;
-// Fewer particles than one 3D neighbourhood (N0 + 1 = 33 at re = 2.1 l0) is no continuum: the
+// Fewer particles than one 3D neighbourhood (N0 + 1 = 33 at the default re = 2.1 l0; a scene with
+// another model.re_ratio has another N0, which slosh run uses) is no continuum: the
 // warning slosh run gives (scene/build.cpp).
 constexpr double kFewestParticles = 33.0;
 

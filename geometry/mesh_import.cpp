@@ -128,6 +128,8 @@ void check_stl(const std::string& path, std::uintmax_t file_size) {
   if (file_size < kStlHeaderBytes)
     throw InputError(fmt::format("{}: {} bytes, too short for a binary STL (80-byte header and a triangle count) and not ASCII STL; "
                                  "export the tank again", path, file_size));
+  if (head.size() < kStlHeaderBytes)  // the size says more than could be read
+    throw InputError(fmt::format("{}: cannot be read (only {} of its {} bytes); check its permissions", path, head.size(), file_size));
   std::uint32_t count = 0;
   std::memcpy(&count, head.data() + 80, sizeof(count));
   const std::uintmax_t expected = kStlHeaderBytes + kStlTriangleBytes * static_cast<std::uintmax_t>(count);

@@ -7,12 +7,17 @@
 
 #include <toml.hpp>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <sstream>
 
 namespace slosh::render {
 namespace {
+
+// The field a scene colours by when its [render] table names none (RenderOptions' default).
+constexpr const char* kDefaultField = "pressure";
 
 std::string where(const toml::value& v, const std::string& file) {
   const toml::source_location loc = v.location();
@@ -20,6 +25,9 @@ std::string where(const toml::value& v, const std::string& file) {
 }
 
 double number(const toml::value& v, const std::string& key, const std::string& file) {
+  // As the scene reader: toml11 reads 1e400 as the largest double; that, inf and nan are refused.
+  if (v.is_floating() && (!std::isfinite(v.as_floating()) || std::abs(v.as_floating()) >= std::numeric_limits<double>::max()))
+    throw InputError(fmt::format("{}: {} is not a finite number within a double's range (about 1.8e308)", where(v, file), key));
   if (v.is_floating()) return v.as_floating();
   if (v.is_integer()) return static_cast<double>(v.as_integer());
   throw InputError(fmt::format("{}: {} must be a number", where(v, file), key));
@@ -168,7 +176,7 @@ RenderOptions resolve(const RenderSettings& scene, const RenderSettings& cli) {
   if (cli.preset && !cli.up) o.camera.up.reset();
   // A field named on the command line drops the scene's range, which is in the scene field's unit
   // (a speed range of 0..0.05 m/s saturated every particle of a pressure render).
-  if (cli.field && !cli.range && (!scene.field || *cli.field != *scene.field)) o.range.reset();
+  if (cli.field && !cli.range && *cli.field != scene.field.value_or(kDefaultField)) o.range.reset();
   return o;
 }
 

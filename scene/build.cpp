@@ -130,7 +130,7 @@ Setup<D> build_setup(const Scene& scene) {
       setup.warnings.push_back(fmt::format("{}: fluid.region.fill_height = {} m is not a whole number of particle rows at l0 = {} m: the "
                                            "fluid is seeded to {:.4g} m, and the run starts from that level (give a fill height that is, "
                                            "or a finer l0)",
-                                           scene.path, region.fill_height, scene.model.l0, setup.free_surface_level));
+                                           scene.fill_height_where.empty() ? scene.path : scene.fill_height_where, region.fill_height, scene.model.l0, setup.free_surface_level));
     region.fill_height = setup.free_surface_level;
   }
   double lowest = 1e300;
@@ -145,11 +145,14 @@ Setup<D> build_setup(const Scene& scene) {
                                          scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
                                          setup.model.dt_gravity_wave, scene.model.l0, height));
   {
+    // The run ends at its first step past end_time, at most one step (dt_max) beyond it: a frame
+    // time later than that gets no frame.
     std::vector<double> late;
     for (double t : scene.frame_times)
-      if (t > scene.end_time) late.push_back(t);
+      if (t > scene.end_time + setup.model.dt_max) late.push_back(t);
     if (!late.empty())
-      setup.warnings.push_back(fmt::format("{}: output.frame_times after end_time = {} s get no frame: {} s", scene.path, scene.end_time,
+      setup.warnings.push_back(fmt::format("{}: output.frame_times after end_time = {} s get no frame: {} s",
+                                           scene.frame_times_where.empty() ? scene.path : scene.frame_times_where, scene.end_time,
                                            fmt::join(late, ", ")));
   }
   // Fewer particles than one full kernel neighbourhood (N0 + 1: 13 in 2D, 33 in 3D at re = 2.1

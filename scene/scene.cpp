@@ -362,6 +362,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         scene.region_where = where(r.raw("wall"));
       }
       scene.region.fill_height = r.number("fill_height");
+      scene.fill_height_where = where(r.raw("fill_height"));
       scene.region.surface_slope = r.number("surface_slope", 0.0);
       if (r.has("slope_origin")) { scene.region.slope_origin = r.number("slope_origin"); scene.region_slope_origin_set = true; }
       if (!std::isfinite(scene.region.surface_slope) || std::abs(scene.region.surface_slope) > 1.0)
@@ -502,6 +503,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       throw InputError(fmt::format("{}: output.frame_interval = {} must be a positive time in seconds", where(out.raw("frame_interval")), scene.frame_interval));
     if (out.has("frame_times")) {
       const Value& v = out.raw("frame_times");
+      scene.frame_times_where = where(v);
       if (!v.is_array()) throw InputError(fmt::format("{}: output.frame_times must be an array of times in seconds", where(v)));
       scene.frame_times = out.numbers("frame_times", v.as_array().size());
       for (double t : scene.frame_times)

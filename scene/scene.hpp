@@ -45,7 +45,9 @@ struct Scene {
   double frame_interval = 0.1;  // s between HDF5 frames
   std::vector<double> frame_times;  // s, extra frames at these times (the first step at or past each), sorted
   double probe_interval = 0.01;  // s between probe rows
-  std::string dt_max_where;      // where simulation.dt_max was given (file:line or --set), empty when not
+  // Where simulation.dt_max, fluid.region.fill_height and output.frame_times were given (file:line
+  // or --set; empty when not), for the warnings made after parsing.
+  std::string dt_max_where, fill_height_where, frame_times_where;
   std::vector<WallSpec> walls;
   std::vector<engine::ProbeDefinition> probes;
   std::vector<std::string> overrides;  // the --set arguments applied, in order

@@ -22,6 +22,12 @@ grep -q 'frames.h5:/frames/000000/position' "$work/run/frames.xdmf" || { echo "F
 msg=$("$slosh" run "$root/scenarios/dambreak-2d.toml" --out "$work/short-solve" -q --set simulation.l0=0.02 \
   --set simulation.end_time=0.02 --set model.ppe_max_iterations=2 2>&1)
 grep -q "the pressure solve did not reach its tolerance" <<<"$msg" || { echo "FAIL: an unconverged PPE went unreported: $msg"; exit 1; }
+# A probe interval shorter than the stable step limits the step: every interval gets its row.
+"$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/fine-probes" -q --set simulation.l0=0.04 \
+  --set simulation.end_time=0.01 --set output.probe_interval=0.0002
+/usr/bin/python3 -c 'import json, sys; s = json.load(open(sys.argv[1] + "/summary.json")); rows = len(open(sys.argv[1] + "/probes.csv").readlines()) - 1
+assert s["dt_bound_steps"]["output"] == s["steps"] and rows == s["steps"] + 1, (s["dt_bound_steps"], s["steps"], rows)' "$work/fine-probes" \
+  || { echo "FAIL: a probe interval below the step did not limit it"; exit 1; }
 # The phases are parts of the stepping loop that wall_time_s measures: they cannot add up to more.
 /usr/bin/python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); t = sum(s["phase_seconds"].values())
 assert t <= s["wall_time_s"], (t, s["wall_time_s"])' "$work/run/summary.json" || { echo "FAIL: phase_seconds sum past wall_time_s"; exit 1; }

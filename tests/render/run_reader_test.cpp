@@ -114,6 +114,13 @@ ride_with = "tank"
   cli.field = "pressure";
   cli.range = std::array<double, 2>{0.0, 500.0};
   CHECK(render::resolve(scene.settings, cli).range == std::array<double, 2>{0.0, 500.0});
+  // A scene that leaves the field at its default (pressure) keeps its range for --field pressure.
+  const std::string ranged = test::write_temp("render-ranged.toml", "[render]\nrange = [0.0, 900.0]\n");
+  render::RenderSettings same;
+  same.field = "pressure";
+  CHECK(render::resolve(render::read_scene_render(ranged).settings, same).range == std::array<double, 2>{0.0, 900.0});
+  const std::string huge = test::write_temp("render-huge.toml", "[render]\nrange = [0.0, 1e400]\n");
+  CHECK_THROWS_WITH(render::read_scene_render(huge), Catch::Contains("render-huge.toml:2") && Catch::Contains("not a finite number"));
   const std::string bad = test::write_temp("render-bad.toml", "[render]\nmode = \"spheres\"\nzoom = 2\n");
   CHECK_THROWS_WITH(render::read_scene_render(bad), Catch::Contains("render-bad.toml:3") && Catch::Contains("render.zoom"));
   const std::string bad_field = test::write_temp("render-field.toml", "[render]\nfield = \"vorticity\"\n");

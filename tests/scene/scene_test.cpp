@@ -136,7 +136,7 @@ TEST_CASE("frame times after the end time are named in a warning", "[scene]") {
   const scene::Scene sc = scene::load_scene(test::write_temp("late.toml", kValid + "[output]\nframe_times = [0.05, 5.0]\n"));
   const scene::Setup<2> setup = scene::build_setup<2>(sc);
   REQUIRE(setup.warnings.size() == 1);
-  CHECK_THAT(setup.warnings[0], Catch::Contains("output.frame_times after end_time = 0.1 s get no frame: 5 s"));
+  CHECK_THAT(setup.warnings[0], Catch::Contains("late.toml:20: output.frame_times after end_time = 0.1 s get no frame: 5 s"));
 }
 
 TEST_CASE("walls and fluid that cannot work are errors naming the item", "[scene]") {
@@ -261,8 +261,9 @@ vertices = [[0.0, 0.0], [{:.6f}, 0.0], [{:.6f}, {:.6f}]]
 }
 
 TEST_CASE("the seed lattice is centred across gravity: a tank at rest starts symmetric", "[scene]") {
-  // 0.4 m is 13.3 cells at l0 = 0.03 m: before centring the gaps were l0/2 and 0.035 m.
-  for (const char* l0 : {"0.03", "0.02"}) {
+  // 0.4 m is 13.3 cells at l0 = 0.03 m and 11.4 at 0.035 m: before centring the gaps were l0/2
+  // and 0.025 m, and l0/2 and 0.0325 m.
+  for (const char* l0 : {"0.03", "0.035"}) {
     const scene::Scene sc = scene::load_scene(test::write_temp("centred.toml", kValid), {std::string("simulation.l0=") + l0});
     const scene::Setup<2> setup = scene::build_setup<2>(sc);
     double left = 1e300, right = -1e300, bottom = 1e300;
@@ -323,7 +324,9 @@ TEST_CASE("a flat fill is seeded in whole rows, and the run starts from the leve
     INFO("fill " << c.fill);
     CHECK(setup.free_surface_level == Approx(c.seeded).margin(1e-12));
     CHECK(setup.warnings.size() == (c.warned ? 1u : 0u));
-    if (c.warned) CHECK_THAT(setup.warnings[0], Catch::Contains("is not a whole number of particle rows") && Catch::Contains("seeded to 0.22 m"));
+    if (c.warned)
+      CHECK_THAT(setup.warnings[0], Catch::StartsWith("--set fluid.region.fill_height: fluid.region.fill_height = 0.21 m is not a whole number") &&
+                                        Catch::Contains("seeded to 0.22 m"));
     double top = -1.0;
     for (std::size_t i = 0; i < setup.particles.size(); ++i) {
       const double y = setup.particles.position[i].y();
@@ -332,4 +335,22 @@ TEST_CASE("a flat fill is seeded in whole rows, and the run starts from the leve
     }
     CHECK(top + 0.01 == Approx(c.seeded).margin(1e-12));
   }
+}
+
+TEST_CASE("under a tilted gravity the rows are not level: the fill height stands, without a rounding warning", "[scene]") {
+  const scene::Scene sc = scene::load_scene(test::write_temp("tilted.toml", kValid), {"simulation.gravity=[-1.7, -9.66]"});
+  const scene::Setup<2> setup = scene::build_setup<2>(sc);
+  CHECK(setup.free_surface_level == 0.2);
+  for (const auto& w : setup.warnings) CHECK_THAT(w, !Catch::Contains("whole number of particle rows"));
+}
+
+TEST_CASE("a box region is placed by its corners, not centred", "[scene]") {
+  // A 0.19 m column against the left wall (9.5 cells at l0 = 0.02 m): its first column stays l0/2
+  // from the wall, as a dam break's must.
+  const std::string box = replaced(replaced(kValid, "kind = \"tank\"\n", "kind = \"box\"\nmin = [0.0, 0.0]\nmax = [0.19, 0.2]\n"),
+                                   "fill_height = 0.2\n", "");
+  const scene::Setup<2> setup = scene::build_setup<2>(scene::load_scene(test::write_temp("box-column.toml", box)));
+  double left = 1e300;
+  for (const auto& p : setup.particles.position) left = std::min(left, p.x());
+  CHECK(left == Approx(0.01).margin(1e-12));
 }
