@@ -112,9 +112,12 @@ class Spline {
   }
   // Value and derivatives at t; outside the table the end value holds, at rest.
   Coordinate at(double t) const {
-    if (t <= x_.front()) return {y_.front(), 0.0, 0.0};
-    if (t >= x_.back()) return {y_.back(), 0.0, 0.0};
-    const std::size_t i = static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), t) - x_.begin()) - 1;
+    // Held before the first row and after the last; at the rows themselves the spline's own
+    // one-sided value, so that a record that starts in motion starts the fluid with its velocity
+    // (the held value, at rest, started it from rest: an impulse at the first step).
+    if (t < x_.front()) return {y_.front(), 0.0, 0.0};
+    if (t > x_.back()) return {y_.back(), 0.0, 0.0};
+    const std::size_t i = std::min(static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), t) - x_.begin()) - 1, x_.size() - 2);
     const double h = x_[i + 1] - x_[i], a = (x_[i + 1] - t) / h, b = (t - x_[i]) / h;
     const double q = a * y_[i] + b * y_[i + 1] + ((a * a * a - a) * m_[i] + (b * b * b - b) * m_[i + 1]) * h * h / 6.0;
     const double dq = (y_[i + 1] - y_[i]) / h + (-(3.0 * a * a - 1.0) * m_[i] + (3.0 * b * b - 1.0) * m_[i + 1]) * h / 6.0;

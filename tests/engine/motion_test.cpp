@@ -135,7 +135,9 @@ TEST_CASE("a tabulated 6-DOF record reproduces the analytic motion it samples", 
     tab.centre = centre;
     const auto m = make_motion(tab);
     const Eigen::Vector3d body(0.5, 0.1, 0.3);
-    for (double t : {0.5012, 1.2345, 2.2}) {
+    // The first and last rows too: a record that starts in motion gives its velocity there (the
+    // natural spline's zero curvature at its ends matches a sine's at 0 and 3 s).
+    for (double t : {0.0, 0.5012, 1.2345, 2.2, 3.0}) {
       const RigidState a = m->state(t), b = exact->state(t);
       const Eigen::Vector3d x = b.to_world(body);
       INFO("t = " << t);
