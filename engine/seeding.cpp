@@ -21,6 +21,9 @@ constexpr int kCellSamples = 4;
 // A lattice point this close to a wall (fraction of l0) lies on it, to round-off.
 constexpr double kOnWallRatio = 1e-9;
 constexpr double kSeedMinClearance = 0.25;  // fraction of l0
+// Lattice points a seeding may test at most (the limit it always had): 2e8 is far past any run
+// this machine can afford (some 40 GB of particle state at 2 KB a particle).
+constexpr double kMaxLatticePoints = 2e8;
 // An axis counts as across gravity (the lattice is centred along it) when the up direction's
 // component along it is at most this: every horizontal axis of an axis-aligned gravity, and none
 // that gravity has a real share of.
@@ -90,6 +93,18 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   } else {
     basis = {Vec<D>::Constant(0.5)};
   }
+  // The lattice's size, counted in floating point first: a region in millimetres read as metres
+  // (scale = 1000) asked for 4.6e21 points, which overflowed a 64-bit count past the limit, and the
+  // seeding then tested points for hours.
+  double points_needed = static_cast<double>(basis.size());
+  for (int a = 0; a < D; ++a) points_needed *= std::max(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9), 0.0);
+  if (points_needed > kMaxLatticePoints) {
+    std::string extent;
+    for (int a = 0; a < D; ++a) extent += fmt::format("{}{:.4g}", a ? " x " : "", hi[a] - lo[a]);
+    throw InputError(fmt::format("the fluid region spans {} m and needs {:.3g} lattice points at l0 = {} m: if a mesh wall is in "
+                                 "millimetres, give it scale = 0.001 (slosh check-mesh shows its extent); otherwise increase "
+                                 "simulation.l0", extent, points_needed, l0));
+  }
   Eigen::Matrix<long, D, 1> cells;
   for (int a = 0; a < D; ++a) cells[a] = static_cast<long>(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9));
   // Across gravity the lattice is centred in the region: its first points sit l0/2 from the lower
@@ -118,8 +133,6 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   }
   long total = static_cast<long>(basis.size());
   for (int a = 0; a < D; ++a) total *= std::max(cells[a], 0L);
-  if (total > 200'000'000L)
-    throw InputError(fmt::format("fluid region needs {} lattice points at l0 = {} m; increase simulation.l0", total, l0));
 
   // Inside the fluid region (before the clearance rules): the tank's interior, or a vessel's cavity.
   const double reach = (hi - lo).norm() + l0;

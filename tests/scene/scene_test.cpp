@@ -354,3 +354,13 @@ TEST_CASE("a box region is placed by its corners, not centred", "[scene]") {
   for (const auto& p : setup.particles.position) left = std::min(left, p.x());
   CHECK(left == Approx(0.01).margin(1e-12));
 }
+
+TEST_CASE("a mesh tank scaled into kilometres is refused at once, with the scale named", "[scene]") {
+  // scale = 1000 makes the 0.3 m box 300 km across: 2.6e21 lattice points at l0 = 0.02 m, which
+  // overflowed the 64-bit count past its limit and seeded for hours.
+  const std::string scene = std::string(SLOSH_SOURCE_DIR) + "/scenarios/hard-mesh-coarse-3d.toml";
+  for (const char* scale : {"1000.0", "1.0e6"}) {
+    const scene::Scene sc = scene::load_scene(scene, {std::string("walls.0.scale=") + scale, "fluid.region.fill_height=100.0"});
+    CHECK_THROWS_WITH(scene::build_setup<3>(sc), Catch::Contains("lattice points") && Catch::Contains("give it scale = 0.001"));
+  }
+}
