@@ -142,7 +142,9 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       const double sensing = pd.kind == "pressure" && pd.radius > 0.0 ? pd.radius : re;
       const Eigen::Vector3d a = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.start);
       const Eigen::Vector3d b = initial_world(frame, pd.kind == "pressure" ? pd.position : pd.end);
-      if (!segment_meets(a, b, sensing))
+      // The nearest fluid lies l0/2 inside the walls' box: a probe farther out than its sensing
+      // radius less that reads no particle, ever (5 cm past a wall at re = 5.25 cm had passed).
+      if (!segment_meets(a, b, sensing - 0.5 * scene.model.l0))
         throw InputError(fmt::format("{}: probe '{}' lies outside the walls, which span ({:.4g}, {:.4g}{}) to ({:.4g}, {:.4g}{}) m: no "
                                      "fluid comes within its sensing radius, so it would read NaN in every row; place it in the tank",
                                      pd.where, pd.name, walls_box.min.x(), walls_box.min.y(), D == 3 ? fmt::format(", {:.4g}", walls_box.min.z()) : "",

@@ -50,6 +50,9 @@ printf '[[walls]]\nname = "tank"\nshape = "box"\nmin = [0.05, 0.02]\nmax = [0.1,
 expect_error same-name "is taken by an earlier wall" "$work/names.toml"
 { cat "$good"; printf '[[probes]]\nname = "far"\nposition = [3.0, 0.0]\n'; } > "$work/far-probe.toml"
 expect_error probe-outside "probe 'far' lies outside the walls" "$work/far-probe.toml"
+# 4 cm past the wall at re = 4.2 cm: the nearest fluid is 5 cm away, beyond the probe's reach.
+{ cat "$good"; printf '[[probes]]\nname = "near"\nposition = [0.24, 0.05]\n'; } > "$work/near-probe.toml"
+expect_error probe-just-outside "probe 'near' lies outside the walls" "$work/near-probe.toml"
 { cat "$good"; printf '[[probes]]\nname = "far_gauge"\nkind = "wave_gauge"\nstart = [0.5, 0.0]\nend = [0.5, 0.3]\n'; } > "$work/far-gauge.toml"
 expect_error gauge-outside "probe 'far_gauge' lies outside the walls" "$work/far-gauge.toml"
 printf '0,0,0,0,0,0,0\n1,0,0,0,5,0,0\n' > "$work/roll.csv"   # time x y z roll pitch yaw: a 5-degree roll
