@@ -122,7 +122,19 @@ class Reader {
     return out;
   }
   const Value& require(const std::string& key) {
-    if (!has(key)) throw InputError(fmt::format("{}: [{}] is missing the required key '{}'", where(t_), section_, key));
+    if (!has(key)) {
+      // A misspelt key (fill_level for fill_height) would only be named as unknown once the
+      // right one is there: name the keys given here, not yet read, that begin as it does
+      // (kSimilarPrefix characters: fill_level, periode, amplitude_deg; not a valid neighbour).
+      constexpr std::size_t kSimilarPrefix = 4;
+      std::string similar;
+      if (t_.is_table())
+        for (const auto& [k, v] : t_.as_table())
+          if (!asked_.count(k) && k.size() >= kSimilarPrefix && key.size() >= kSimilarPrefix && k.compare(0, kSimilarPrefix, key, 0, kSimilarPrefix) == 0)
+            similar += fmt::format("{}'{}'", similar.empty() ? "" : " or ", k);
+      throw InputError(fmt::format("{}: [{}] is missing the required key '{}'{}", where(t_), section_, key,
+                                   similar.empty() ? std::string() : fmt::format(" (is {} a misspelling of it?)", similar)));
+    }
     return raw(key);
   }
   // Any key never asked for is an error: a typo must not silently fall back to a default.
@@ -166,6 +178,9 @@ engine::MotionSpec read_motion(const Value& v, const std::string& section, const
   }
   if (rotation) {
     // 2D scenes rotate in the xy plane; 3D rotations need their axis.
+    if (d == 2 && r.has("axis"))
+      throw InputError(fmt::format("{}: {}.axis: a 2D rotation turns about z (the scene's plane is xy), so it takes no axis; "
+                                   "remove the key", where(r.raw("axis")), section));
     m.axis = d == 2 ? Eigen::Vector3d::UnitZ() : vec3(r.numbers("axis", 3));
   } else if (m.kind != "tabulated") {
     m.axis = vec3(r.numbers("direction", d));
@@ -384,6 +399,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       if (!is_plain_name(spec.name))
         throw InputError(fmt::format("{}: walls.{}.name = \"{}\": a wall name is made of letters, digits, '_' and '-' (it heads the "
                                      "probes.csv columns of its motion and loads)", where(w.raw("name")), k, spec.name));
+      // A shape of the other dimension gets its counterpart named (a newcomer's first 3D scene
+      // often starts from a 2D one).
+      if (w.has("shape") && w.raw("shape").is_string()) {
+        const std::string asked = w.raw("shape").as_string().str;
+        if (d == 3 && asked == "polygon")
+          throw InputError(fmt::format("{}: walls.{}.shape = \"polygon\" is a 2D wall; in 3D use \"prism\" (a polygon in x-z extruded "
+                                       "along y over y_range), \"box\" or \"mesh\"", where(w.raw("shape")), k));
+        if (d == 2 && (asked == "prism" || asked == "mesh"))
+          throw InputError(fmt::format("{}: walls.{}.shape = \"{}\" is a 3D wall; in 2D use \"polygon\" (its cross-section) or \"box\"",
+                                       where(w.raw("shape")), k, asked));
+      }
       spec.shape = w.choice("shape", "box", d == 2 ? std::vector<std::string>{"box", "polygon"}
                                                     : std::vector<std::string>{"box", "prism", "mesh"});
       if (spec.shape == "box") {

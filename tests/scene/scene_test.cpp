@@ -111,6 +111,17 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     const std::string p = test::write_temp("beta.toml", kValid + "[model]\nbeta1 = 1.5\n");
     CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("model.beta1"));
   }
+  SECTION("a misspelt required key is named beside the one missing") {
+    const std::string p = test::write_temp("typo.toml", replaced(kValid, "fill_height = 0.2", "fill_level = 0.2"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("missing the required key 'fill_height' (is 'fill_level' a misspelling of it?)"));
+  }
+  SECTION("a wall shape or rotation key of the other dimension names its counterpart") {
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"walls.0.shape=prism"}),
+                      Catch::Contains("is a 3D wall; in 2D use \"polygon\""));
+    const std::string rot = replaced(kValid, "max = [0.4, 0.4]\n",
+                                     "max = [0.4, 0.4]\n[walls.motion]\nkind = \"sinusoidal_rotation\"\naxis = [0.0, 0.0, 1.0]\namplitude = 2.0\nperiod = 1.0\n");
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("rot2d.toml", rot)), Catch::Contains("a 2D rotation turns about z"));
+  }
   SECTION("an unknown table given by --set is named by its --set") {
     CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"nosuch.key=1"}),
                       Catch::StartsWith("--set nosuch.key: unknown key 'nosuch'"));
