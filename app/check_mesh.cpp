@@ -122,7 +122,11 @@ int check_mesh_command(const CheckMeshFlags& f) {
     else if (r.inconsistent_edges > 0)
       std::printf("  enclosed volume: not defined (flipped triangles)\n");
     else
-      std::printf("  enclosed volume %.6g m^3 (%s)\n", std::abs(r.signed_volume), r.signed_volume >= 0 ? "normals outward" : "normals inward");
+      // Read as metres; a model that looks like millimetres also gets its volume at the suggested scale.
+      std::printf("  enclosed volume %.6g m^3%s (%s)\n", std::abs(r.signed_volume),
+                  r.suggested_scale != 1.0 ? fmt::format(" as read, {:.6g} m^3 at --scale {}", std::abs(r.signed_volume) * std::pow(r.suggested_scale, 3),
+                                                         r.suggested_scale).c_str() : "",
+                  r.signed_volume >= 0 ? "normals outward" : "normals inward");
     if (r.fluid_volume >= 0)
       std::printf("  fill to %.4g m: %s%.6g m^3 of fluid%s\n", r.fill_height, r.fill_estimated ? "about " : "", r.fluid_volume,
                   r.particles_estimate >= 0 ? fmt::format(", about {:.0f} particles at l0 = {} m", r.particles_estimate, f.options.l0).c_str() : "");
