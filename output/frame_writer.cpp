@@ -13,18 +13,6 @@ namespace {
 
 std::string frame_name(int k) { return fmt::format("/frames/{:06d}", k); }
 
-void write_dataset(hid_t group, const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols) {
-  const hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
-  const hid_t set = H5Dcreate2(group, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0 || (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)) {
-    H5Sclose(space);
-    throw std::runtime_error(fmt::format("HDF5: cannot write dataset {}", name));
-  }
-  H5Dclose(set);
-  H5Sclose(space);
-}
-
 template <class T>
 void write_attribute(hid_t object, const char* name, hid_t type, const T& value) {
   const hid_t scalar = H5Screate(H5S_SCALAR);
@@ -45,6 +33,22 @@ void write_string_attribute(hid_t object, const char* name, const std::string& v
   H5Sclose(scalar);
   H5Tclose(type);
 }
+
+// units: the dataset's "units" attribute (SI, as ParaView and h5dump show it); "1" for flags and
+// codes without a unit.
+void write_dataset(hid_t group, const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols, const char* units) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
+  const hid_t set = H5Dcreate2(group, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (set < 0 || (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)) {
+    H5Sclose(space);
+    throw std::runtime_error(fmt::format("HDF5: cannot write dataset {}", name));
+  }
+  write_string_attribute(set, "units", units);
+  H5Dclose(set);
+  H5Sclose(space);
+}
+
 
 // Reads a whole dataset as T (HDF5 converts the stored type); returns false when it is absent.
 template <class T>
@@ -91,9 +95,9 @@ void FrameWriter::write_header(int dimension, double l0, const std::vector<WallG
     write_string_attribute(wg, "name", g.name);
     const std::uint8_t closed = g.closed ? 1 : 0;
     write_attribute(wg, "closed", H5T_NATIVE_UINT8, closed);
-    write_dataset(wg, "vertices", H5T_NATIVE_DOUBLE, g.vertices.data(), g.vertices.size() / 3, 3);
+    write_dataset(wg, "vertices", H5T_NATIVE_DOUBLE, g.vertices.data(), g.vertices.size() / 3, 3, "m");
     write_dataset(wg, "faces", H5T_NATIVE_INT, g.faces.data(), g.faces.size() / static_cast<std::size_t>(g.face_size),
-                  static_cast<hsize_t>(g.face_size));
+                  static_cast<hsize_t>(g.face_size), "1");
     H5Gclose(wg);
   }
   H5Gclose(group);
@@ -104,12 +108,14 @@ void FrameWriter::write(const Frame& f) {
   const int k = frames_written();
   const std::size_t n = f.pressure.size();
   const hid_t g = H5Gcreate2(file_, frame_name(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  write_dataset(g, "position", H5T_NATIVE_DOUBLE, f.position.data(), n, 3);
-  write_dataset(g, "velocity", H5T_NATIVE_DOUBLE, f.velocity.data(), n, 3);
-  write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1);
-  write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1);
-  write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1);
-  if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12);
+  write_dataset(g, "position", H5T_NATIVE_DOUBLE, f.position.data(), n, 3, "m");
+  write_dataset(g, "velocity", H5T_NATIVE_DOUBLE, f.velocity.data(), n, 3, "m/s");
+  write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1, "Pa");
+  write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1, "1");
+  write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1, "1");
+  // Each wall's pose: R row-major (1), then t (m).
+  if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12, "R: 1, t: m");
+  write_string_attribute(g, "time_units", "s");
   const hid_t scalar = H5Screate(H5S_SCALAR);
   const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
   H5Awrite(attr, H5T_NATIVE_DOUBLE, &f.time);

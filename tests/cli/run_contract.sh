@@ -43,7 +43,10 @@ for k in frames:
     assert g["position"].shape == (n, 3) and g["velocity"].shape == (n, 3) and g["type"].shape == (n,)
     assert (g["position"][:, 2] == 0).all(), "2D runs write z = 0"
     assert "time" in g.attrs
-print("ok   frames.h5:", len(frames), "frames of", n, "particles")
+    units = {name: g[name].attrs["units"] for name in ("position", "velocity", "pressure", "type", "free_surface")}
+    units = {k: v.decode() if isinstance(v, bytes) else v for k, v in units.items()}
+    assert units == {"position": "m", "velocity": "m/s", "pressure": "Pa", "type": "1", "free_surface": "1"}, units
+print("ok   frames.h5:", len(frames), "frames of", n, "particles, with units")
 PY
 fi
 # An end time between two frame times still ends on a frame: the end state.
