@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
   } catch (const slosh::InputError& e) {
     std::fprintf(stderr, "slosh: %s\n", e.what());
     return 2;
+  } catch (const slosh::OutputError& e) {  // the run folder could not be written before the run began
+    std::fprintf(stderr, "slosh: %s\n", e.what());
+    return 3;
   } catch (const slosh::InvariantError& e) {
     std::fprintf(stderr, "slosh: internal error: %s\n", e.what());
     return 4;

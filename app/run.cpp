@@ -258,10 +258,15 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   sim.clear_phase_times();  // summary.json's phases sum to at most wall_time_s
   Stopwatch wall;
   double output_seconds = 0.0;
-  {
+  std::string stop_reason;
+  bool output_failed = false;  // a frame or probe row could not be written: the run stops (exit 3)
+  try {
     ScopedTimer t(output_seconds);
     write_frame();
     sample();
+  } catch (const OutputError& e) {
+    stop_reason = e.what();
+    output_failed = true;
   }
   double next_frame = scene.frame_interval, next_probe = scene.probe_interval;
   std::size_t next_extra = 0;  // into scene.frame_times
@@ -272,13 +277,12 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   std::size_t lost = 0, nonfinite = 0, fallbacks_max = 0, rebuilds = 0, ppe_retries = 0;
   engine::GuardStats guard;
   std::size_t bound_count[4] = {0, 0, 0, 0};
-  std::string stop_reason;
   double last_progress = 0.0;
   const bool tty = isatty(fileno(stderr));
 
   // A step no longer than the probe and frame intervals: each interval gets its sample and frame.
   const double output_step = std::min(scene.probe_interval, scene.frame_interval);
-  while (sim.time() < scene.end_time - kTimeSlack) {
+  while (!output_failed && sim.time() < scene.end_time - kTimeSlack) {
     if (g_stop_requested) { stop_reason = "interrupted by a signal"; break; }
     const engine::StepReport r = sim.step(output_step);
     if (r.collapsed) {  // the step was refused: nothing of it goes into the statistics
@@ -306,7 +310,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       stop_reason = r.problem;
       break;
     }
-    {
+    try {
       ScopedTimer t(output_seconds);
       if (sim.time() >= next_probe - kTimeSlack) {
         sample();
@@ -318,6 +322,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
         while (next_frame <= sim.time() + kTimeSlack) next_frame += scene.frame_interval;
         while (next_extra < scene.frame_times.size() && scene.frame_times[next_extra] <= sim.time() + kTimeSlack) ++next_extra;
       }
+    } catch (const OutputError& e) {
+      stop_reason = e.what();
+      output_failed = true;
+      break;
     }
     const double elapsed = wall.seconds();
     if (!flags.quiet && elapsed - last_progress >= (tty ? 0.5 : 10.0)) {
@@ -329,12 +337,17 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
                    tty ? "   " : "\n");
     }
   }
-  const bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
+  bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
   // The last state is always a frame: a stopped run's for inspection, and a completed run's whose
   // end time falls between two frame times (its end state would otherwise be missing).
-  if (frames.frames_written() > 0 && (!completed || last_frame_time < sim.time() - kTimeSlack)) {
-    ScopedTimer t(output_seconds);
-    write_frame();
+  if (!output_failed && frames.frames_written() > 0 && (!completed || last_frame_time < sim.time() - kTimeSlack)) {
+    try {
+      ScopedTimer t(output_seconds);
+      write_frame();
+    } catch (const OutputError& e) {
+      stop_reason = e.what();
+      completed = false;
+    }
   }
   const double wall_time = wall.seconds();
   if (!flags.quiet && tty) std::fprintf(stderr, "\n");
@@ -391,6 +404,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   field("completed", completed ? "true" : "false", true);
   js << "}\n";
   js.close();
+  if (!js) {
+    std::fprintf(stderr, "slosh: %s/summary.json could not be written (is the disk full?)\n", flags.out_dir.c_str());
+    if (completed) return 3;
+  }
 
   if (!flags.quiet)
     std::fprintf(stderr, "%s: %zu particles, %zu steps, %.1f s wall, %.3g us/particle-step, PPE %.1f it mean, %zu lost -> %s\n",

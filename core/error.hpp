@@ -4,6 +4,8 @@
 //    line catches it, prints one line and exits non-zero.
 //  - numerical outcomes (PPE not converged, time-step collapse) are reported in a run summary.
 //  - SLOSH_CHECK: a broken invariant; prints both operands and aborts the run.
+//  - OutputError: a run's output cannot be written (a full disk, a file-size limit): the run
+//    stops early with its reason, as for a lost particle (exit 3), keeping what was written.
 #include <fmt/format.h>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,11 @@ namespace slosh {
 class InputError : public std::runtime_error {
  public:
   explicit InputError(const std::string& message) : std::runtime_error(message) {}
+};
+
+class OutputError : public std::runtime_error {
+ public:
+  explicit OutputError(const std::string& message) : std::runtime_error(message) {}
 };
 
 class InvariantError : public std::logic_error {

@@ -41,12 +41,14 @@ void write_dataset(hid_t group, const char* name, hid_t type, const void* data, 
   const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
   const hid_t set = H5Dcreate2(group, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (set < 0 || (rows > 0 && H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)) {
+    if (set >= 0) H5Dclose(set);
     H5Sclose(space);
-    throw std::runtime_error(fmt::format("HDF5: cannot write dataset {}", name));
+    throw OutputError(fmt::format("cannot write dataset {}", name));
   }
   write_string_attribute(set, "units", units);
-  H5Dclose(set);
+  const herr_t closed = H5Dclose(set);
   H5Sclose(space);
+  if (closed < 0) throw OutputError(fmt::format("cannot write dataset {}", name));
 }
 
 
@@ -72,6 +74,14 @@ hid_t open_for_reading(const std::string& h5_path) {
 }  // namespace
 
 FrameWriter::FrameWriter(const std::string& folder) : folder_(folder) {
+  // After a failed write HDF5 1.10 cannot close the file cleanly, and its exit handler then
+  // crashed the process closing it again (found with a file-size limit standing in for a full
+  // disk): the handler is not installed (this must come before any other HDF5 call; the writer
+  // is a run's first), and the file is closed here, by the destructor, when it can be.
+  H5dont_atexit();
+  // HDF5 prints its whole error stack for every failed call (16 lines for a read-only folder,
+  // thousands for a full disk); the writer reports each failure itself, in one line.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   file_ = H5Fcreate((folder + "/frames.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file_ < 0) throw InputError(fmt::format("{}/frames.h5: cannot be created (is the folder writable?)", folder));
   const hid_t g = H5Gcreate2(file_, "/frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -84,6 +94,15 @@ FrameWriter::~FrameWriter() {
 }
 
 void FrameWriter::write_header(int dimension, double l0, const std::vector<WallGeometry>& walls) {
+  try {
+    write_header_data(dimension, l0, walls);
+  } catch (const OutputError& e) {
+    failed_ = true;
+    throw OutputError(fmt::format("{}/frames.h5: its header: {} (is the disk full, or a file-size limit reached?)", folder_, e.what()));
+  }
+}
+
+void FrameWriter::write_header_data(int dimension, double l0, const std::vector<WallGeometry>& walls) {
   const hid_t root = H5Gopen2(file_, "/", H5P_DEFAULT);
   write_attribute(root, "dimension", H5T_NATIVE_INT, dimension);
   write_attribute(root, "l0", H5T_NATIVE_DOUBLE, l0);
@@ -105,24 +124,46 @@ void FrameWriter::write_header(int dimension, double l0, const std::vector<WallG
 }
 
 void FrameWriter::write(const Frame& f) {
+  // After a failed write the file is left as it is: the frames listed in frames.xdmf are the
+  // complete ones, and no further HDF5 call is made on a file that could not take the last.
+  if (failed_) throw OutputError(fmt::format("{}/frames.h5: an earlier frame could not be written", folder_));
+  try {
+    write_frame(f);
+  } catch (const OutputError& e) {
+    failed_ = true;
+    throw OutputError(fmt::format("{}/frames.h5: frame {} at t = {:.6g} s: {} (is the disk full, or a file-size limit reached?); "
+                                  "frames.xdmf lists the {} complete frames",
+                                  folder_, frames_written(), f.time, e.what(), frames_written()));
+  }
+}
+
+void FrameWriter::write_frame(const Frame& f) {
   const int k = frames_written();
   const std::size_t n = f.pressure.size();
   const hid_t g = H5Gcreate2(file_, frame_name(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  write_dataset(g, "position", H5T_NATIVE_DOUBLE, f.position.data(), n, 3, "m");
-  write_dataset(g, "velocity", H5T_NATIVE_DOUBLE, f.velocity.data(), n, 3, "m/s");
-  write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1, "Pa");
-  write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1, "1");
-  write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1, "1");
-  // Each wall's pose: R row-major (1), then t (m).
-  if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12, "R: 1, t: m");
-  write_string_attribute(g, "time_units", "s");
-  const hid_t scalar = H5Screate(H5S_SCALAR);
-  const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(attr, H5T_NATIVE_DOUBLE, &f.time);
-  H5Aclose(attr);
-  H5Sclose(scalar);
-  H5Gclose(g);
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  if (g < 0) throw OutputError("cannot create its group");
+  try {
+    write_dataset(g, "position", H5T_NATIVE_DOUBLE, f.position.data(), n, 3, "m");
+    write_dataset(g, "velocity", H5T_NATIVE_DOUBLE, f.velocity.data(), n, 3, "m/s");
+    write_dataset(g, "pressure", H5T_NATIVE_DOUBLE, f.pressure.data(), n, 1, "Pa");
+    write_dataset(g, "type", H5T_NATIVE_UINT8, f.type.data(), n, 1, "1");
+    write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1, "1");
+    // Each wall's pose: R row-major (1), then t (m).
+    if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12, "R: 1, t: m");
+    write_string_attribute(g, "time_units", "s");
+    const hid_t scalar = H5Screate(H5S_SCALAR);
+    const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    const bool time_written = attr >= 0 && H5Awrite(attr, H5T_NATIVE_DOUBLE, &f.time) >= 0;
+    if (attr >= 0) H5Aclose(attr);
+    H5Sclose(scalar);
+    if (!time_written) throw OutputError("cannot write its time");
+  } catch (const OutputError&) {
+    // A group left open would be closed by HDF5's own exit handler after the file, which
+    // crashed the process on its way out (found with a file-size limit): close it here.
+    H5Gclose(g);
+    throw;
+  }
+  if (H5Gclose(g) < 0 || H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw OutputError("cannot flush the file");
   times_.push_back(f.time);
   counts_.push_back(n);
   write_xdmf();
@@ -148,8 +189,12 @@ void FrameWriter::write_xdmf() const {
       x << "   </Grid>\n";
     }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    x.flush();
+    if (!x) throw OutputError("cannot write frames.xdmf");  // the old index stays in place
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw OutputError(fmt::format("cannot replace frames.xdmf: {}", ec.message()));
 }
 
 ProbeWriter::ProbeWriter(const std::string& path, const std::vector<std::string>& columns) : out_(path) {
@@ -165,6 +210,7 @@ void ProbeWriter::write(double time, const std::vector<double>& values) {
   for (double v : values) out_ << ',' << fmt::format("{:.9g}", v);
   out_ << '\n';
   out_.flush();
+  if (!out_) throw OutputError(fmt::format("probes.csv: the row at t = {:.6g} s could not be written (is the disk full?)", time));
 }
 
 FrameIndex read_frame_index(const std::string& h5_path) {

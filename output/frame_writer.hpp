@@ -41,11 +41,16 @@ class FrameWriter {
   FrameWriter& operator=(const FrameWriter&) = delete;
   // Once, before the first frame: the run's dimension, spacing and wall geometry.
   void write_header(int dimension, double l0, const std::vector<WallGeometry>& walls);
+  // Throws OutputError when the frame cannot be written; frames.xdmf then still lists exactly
+  // the complete frames, and every later write throws at once.
   void write(const Frame& frame);
   int frames_written() const { return static_cast<int>(times_.size()); }
 
  private:
+  void write_frame(const Frame& frame);
+  void write_header_data(int dimension, double l0, const std::vector<WallGeometry>& walls);
   void write_xdmf() const;
+  bool failed_ = false;
   std::string folder_;
   long long file_ = -1;  // hid_t
   std::vector<double> times_;

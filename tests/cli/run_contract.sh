@@ -17,6 +17,23 @@ done
 grep -q '"completed": true' "$work/run/summary.json" || { echo "FAIL: run did not complete"; exit 1; }
 grep -q '"particles_lost": 0' "$work/run/summary.json" || { echo "FAIL: particles lost"; exit 1; }
 grep -q 'frames.h5:/frames/000000/position' "$work/run/frames.xdmf" || { echo "FAIL: xdmf index"; exit 1; }
+# A full disk (a file-size limit stands in for it): the run stops at the first frame it cannot
+# write, with one line and exit 3, says so in summary.json, and frames.xdmf lists the complete
+# frames only (it crashed at exit, with completed: true and thousands of HDF5 lines, before).
+set +e
+( trap '' XFSZ; ulimit -f 120; "$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/full" -q \
+    --set simulation.l0=0.02 --set simulation.end_time=0.5 --set output.frame_interval=0.05 2> "$work/full.err" ); rc=$?
+set -e
+[ "$rc" -eq 3 ] && [ "$(wc -l < "$work/full.err")" -eq 1 ] && grep -q "is the disk full" "$work/full.err" \
+  || { echo "FAIL: a full disk gave exit $rc: $(head -3 "$work/full.err")"; exit 1; }
+/usr/bin/python3 - "$work/full" <<'PY' || { echo "FAIL: the stopped run's summary or index is wrong"; exit 1; }
+import json, sys, xml.etree.ElementTree as ET
+s = json.load(open(sys.argv[1] + "/summary.json"))
+assert s["completed"] is False and "frames.h5" in s["stop_reason"], s
+frames = len(ET.parse(sys.argv[1] + "/frames.xdmf").findall(".//Time"))
+assert frames >= 1, frames
+print(f"ok   a full disk stops the run: exit 3, {frames} complete frames indexed")
+PY
 # A pressure solve cut short (2 iterations; at l0 = 0.02 m the dam break has more unknowns than
 # the AMG's direct coarse level, which would solve it in one) is said, with the count of such steps, even with -q.
 msg=$("$slosh" run "$root/scenarios/dambreak-2d.toml" --out "$work/short-solve" -q --set simulation.l0=0.02 \
