@@ -236,8 +236,8 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     const bool inside = in_region(p);
     if (!inside) {
       if (region.kind == FluidRegion::Kind::box)
-        throw InputError(fmt::format("fluid.region: the box reaches outside the tank, or into a solid wall in it, at ({:.4g}, {:.4g}{}) m; "
-                                     "shrink the box to the tank's open interior or use kind = \"tank\"",
+        throw InputError(fmt::format("fluid.region: the box reaches outside the tank (the first closed wall), or into a solid wall in it, "
+                                     "at ({:.4g}, {:.4g}{}) m; shrink the box to the tank's open interior or use kind = \"tank\"",
                                      p[0], p[1], D == 3 ? fmt::format(", {:.4g}", p[D - 1]) : std::string()));
       continue;
     }

@@ -54,6 +54,29 @@ Setup<D> build_setup(const Scene& scene) {
       throw InputError(fmt::format("{}: wall '{}': {}", w.where, w.name, e.what()));
     }
   }
+  // One tank: the first closed wall. Later closed walls are solid bodies in it (no fluid inside,
+  // engine/walls.cpp is_inside_tank); one beside the tank, or through its walls, is almost
+  // always a modelling mistake (a second tank gets no fluid), so it is named. Judged on the walls'
+  // boxes at rest in their body frames, as given.
+  {
+    int tank = -1;
+    for (std::size_t k = 0; k < scene.walls.size(); ++k) {
+      if (!scene.walls[k].is_closed) continue;
+      if (tank < 0) { tank = static_cast<int>(k); continue; }
+      const geometry::Aabb t = setup.walls.index(static_cast<std::size_t>(tank)).bounds(), b = setup.walls.index(k).bounds();
+      const int dims = D;
+      bool inside = true, apart = false;
+      for (int a = 0; a < dims; ++a) {
+        inside = inside && b.min[a] >= t.min[a] && b.max[a] <= t.max[a];
+        apart = apart || b.min[a] >= t.max[a] || b.max[a] <= t.min[a];
+      }
+      if (!inside)
+        setup.warnings.push_back(fmt::format("{}: wall '{}' is closed and {} the tank '{}' (the first closed wall): a scene has one tank, "
+                                             "and a later closed wall is a solid body inside it, which holds no fluid{}",
+                                             scene.walls[k].where, scene.walls[k].name, apart ? "lies beside" : "reaches through the walls of",
+                                             scene.walls[tank].name, apart ? "; run the second tank as its own scene" : ""));
+    }
+  }
   // Motions: the walls take their pose at t = 0 before the fluid is seeded in it.
   // Out of a 2D scene's plane beyond round-off (m, and the z axis's turn in radians).
   constexpr double kPlaneTolerance = 1e-12;

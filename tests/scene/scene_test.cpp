@@ -375,3 +375,17 @@ TEST_CASE("a mesh tank scaled into kilometres is refused at once, with the scale
     CHECK_THROWS_WITH(scene::build_setup<3>(sc), Catch::Contains("lattice points") && Catch::Contains("give it scale = 0.001"));
   }
 }
+
+TEST_CASE("a closed wall beside the tank or through its walls is named: a scene has one tank", "[scene]") {
+  auto with_wall = [](const std::string& min, const std::string& max) {
+    return kValid + "[[walls]]\nname = \"second\"\nshape = \"box\"\nmin = " + min + "\nmax = " + max + "\n";
+  };
+  const auto beside = scene::build_setup<2>(scene::load_scene(test::write_temp("beside.toml", with_wall("[0.5, 0.0]", "[0.9, 0.4]"))));
+  REQUIRE(beside.warnings.size() == 1);
+  CHECK_THAT(beside.warnings[0], Catch::Contains("wall 'second' is closed and lies beside the tank 'tank'"));
+  const auto through = scene::build_setup<2>(scene::load_scene(test::write_temp("through.toml", with_wall("[0.3, 0.25]", "[0.5, 0.3]"))));
+  REQUIRE(through.warnings.size() == 1);
+  CHECK_THAT(through.warnings[0], Catch::Contains("reaches through the walls of the tank 'tank'"));
+  // A body inside the tank (an obstacle) is what later closed walls are for: no word.
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("inside.toml", with_wall("[0.1, 0.25]", "[0.2, 0.3]")))).warnings.empty());
+}
