@@ -25,6 +25,19 @@
 namespace slosh::app {
 namespace {
 
+// Two walls keep their relative pose when they follow the same motion (both none included).
+bool same_motion(const std::vector<engine::MotionSpec>& a, const std::vector<engine::MotionSpec>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const engine::MotionSpec &x = a[i], &y = b[i];
+    if (x.kind != y.kind || x.axis != y.axis || x.centre != y.centre || x.amplitude != y.amplitude || x.period != y.period ||
+        x.phase_deg != y.phase_deg || x.speed != y.speed || x.acceleration != y.acceleration || x.ramp != y.ramp || x.start != y.start ||
+        x.file != y.file)
+      return false;
+  }
+  return true;
+}
+
 volatile std::sig_atomic_t g_stop_requested = 0;
 void on_signal(int) { g_stop_requested = 1; }
 
@@ -169,6 +182,14 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       auto quad = std::make_shared<engine::WallQuadrature<D>>(
           engine::make_wall_quadrature<D>(mesh.vertices, mesh.faces, engine::kForceQuadratureSpacing * l0));
       engine::limit_to_open_side<D>(*quad, setup.walls.index(static_cast<std::size_t>(w)), re);
+      // Sides covered by a solid (the floor under an obstacle) read nothing. The test is made once,
+      // at t = 0, so only where every closed wall moves as this wall does (all at rest, say).
+      // A vessel's fluid lies outside its solid, where the tank rule would call it covered: not there.
+      bool rigid_together = scene.region.kind != engine::FluidRegion::Kind::vessel;
+      for (std::size_t k = 0; k < scene.walls.size(); ++k)
+        if (setup.walls.is_closed(k) && !same_motion(scene.walls[k].motion, scene.walls[static_cast<std::size_t>(w)].motion)) rigid_together = false;
+      if (rigid_together)
+        engine::mark_covered_sides<D>(*quad, setup.walls, setup.walls.state(static_cast<std::size_t>(w)), engine::kCoveredSideOffset * l0);
       auto grid = std::make_shared<engine::CellGrid<D>>();
       for (const char* c : D == 2 ? std::vector<const char*>{"fx", "fy", "mz"} : std::vector<const char*>{"fx", "fy", "fz", "mx", "my", "mz"})
         ps.columns.push_back(pd.name + "." + c);

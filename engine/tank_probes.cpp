@@ -109,6 +109,18 @@ void limit_to_open_side(WallQuadrature<D>& q, const geometry::WallIndex& wall, d
 }
 
 template <int D>
+void mark_covered_sides(WallQuadrature<D>& q, const WallSet<D>& walls, const RigidState& pose, double offset) {
+  q.covered.assign(q.point.size(), {0, 0});
+  parallel_for(q.point.size(), [&](std::size_t k) {
+    const Eigen::Vector3d p = pose.to_world(to3<D>(q.point[k])), n = pose.R * to3<D>(q.normal[k]);
+    for (int side = 0; side < 2; ++side) {
+      const Eigen::Vector3d off = p + (side == 0 ? offset : -offset) * n;
+      q.covered[k][static_cast<std::size_t>(side)] = walls.is_inside_tank(from3<D>(off)) ? 0 : 1;
+    }
+  });
+}
+
+template <int D>
 WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const WallQuadrature<D>& quad,
                    const RigidState& pose, const Eigen::Vector3d& centre, CellGrid<D>& grid) {
   WallLoad load;
@@ -156,6 +168,7 @@ WallLoad wall_load(const ParticleSet<D>& particles, const Model<D>& model, const
         const double w = kernel_weight(d.norm(), re);
         if (w <= 0.0) continue;
         const int side = d.dot(nq) >= 0.0 ? 0 : 1;
+        if (!quad.covered.empty() && quad.covered[k][static_cast<std::size_t>(side)]) continue;  // outside the fluid domain
         // Behind the wall's next surface on this side: beyond the solid, another face's fluid.
         if ((particles.position[j] - stop_point[side]).dot(stop_normal[side]) < 0.0) continue;
         wsum[side] += w;
@@ -182,6 +195,8 @@ template WallQuadrature<2> make_wall_quadrature<2>(const std::vector<double>&, c
 template WallQuadrature<3> make_wall_quadrature<3>(const std::vector<double>&, const std::vector<int>&, double);
 template void limit_to_open_side<2>(WallQuadrature<2>&, const geometry::WallIndex&, double);
 template void limit_to_open_side<3>(WallQuadrature<3>&, const geometry::WallIndex&, double);
+template void mark_covered_sides<2>(WallQuadrature<2>&, const WallSet<2>&, const RigidState&, double);
+template void mark_covered_sides<3>(WallQuadrature<3>&, const WallSet<3>&, const RigidState&, double);
 template WallLoad wall_load<2>(const ParticleSet<2>&, const Model<2>&, const WallQuadrature<2>&, const RigidState&, const Eigen::Vector3d&, CellGrid<2>&);
 template WallLoad wall_load<3>(const ParticleSet<3>&, const Model<3>&, const WallQuadrature<3>&, const RigidState&, const Eigen::Vector3d&, CellGrid<3>&);
 

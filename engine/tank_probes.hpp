@@ -25,9 +25,11 @@
 #include "engine/motion.hpp"
 #include "engine/neighbours.hpp"
 #include "engine/particles.hpp"
+#include "engine/walls.hpp"
 #include "geometry/wall_index.hpp"
 
 #include <array>
+#include <cstdint>
 
 #include <vector>
 
@@ -56,6 +58,9 @@ struct WallQuadrature {
     Vec<D> normal = Vec<D>::Zero();
   };
   std::vector<std::array<Backstop, 2>> backstop;
+  // For each side, 1 where the space just off it lies outside the fluid domain (outside the tank,
+  // or inside a solid body in it): that side reads no particle. Empty until mark_covered_sides.
+  std::vector<std::array<std::uint8_t, 2>> covered;
 };
 
 // Points on every triangle (3D, faces F x 3) or segment (2D, faces F x 2) of a wall, about spacing
@@ -68,6 +73,19 @@ WallQuadrature<D> make_wall_quadrature(const std::vector<double>& vertices, cons
 // particle farther is read), and the plane of its first crossing.
 template <int D>
 void limit_to_open_side(WallQuadrature<D>& quadrature, const geometry::WallIndex& wall, double reach);
+
+// Offset (in l0) of the point whose place decides whether a side is covered: clear of the
+// inside test's round-off at the surface, and well inside any gap that fluid can enter (l0/2).
+constexpr double kCoveredSideOffset = 0.01;
+
+// Sets quadrature.covered: a side is covered when the point offset off it (m) along that side's
+// normal lies outside the fluid domain, WallSet::is_inside_tank at the walls' current poses, with
+// this wall at pose. The floor under an obstacle standing on it is covered, and read the fluid
+// beside the obstacle before (the loads on a tank and its obstacle summed to 8 % over the
+// weight at l0 = 0.02 m). Valid while every closed wall keeps its pose relative to this wall:
+// the runner calls it only then.
+template <int D>
+void mark_covered_sides(WallQuadrature<D>& quadrature, const WallSet<D>& walls, const RigidState& pose, double offset);
 
 struct WallLoad {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // N (3D) or N/m (2D), on the wall, world frame

@@ -199,3 +199,30 @@ max = [0.4, 0.5]
   CHECK(load.force.y() == Approx(-wet_load).epsilon(1e-9));
   CHECK(std::abs(load.force.x()) < 1e-9 * wet_load);
 }
+
+TEST_CASE("the floor under an obstacle is covered: tank and obstacle together carry the water's weight", "[probes]") {
+  // A 0.1 x 0.1 m block standing on the 0.3 m floor, water 0.2 m deep at l0 = 1 cm, hydrostatic at
+  // t = 0. Its footprint holds no water; read without the cover, the floor there read the water
+  // beside the block (the loads summed to 8 % over the weight at l0 = 2 cm).
+  LoadCase tank("covered.toml", tank_scene("[[walls]]\nname = \"block\"\nshape = \"box\"\nmin = [0.1, 0.0]\nmax = [0.2, 0.1]\n"));
+  tank.limit();
+  engine::WallQuadrature<2> block = engine::make_wall_quadrature<2>(tank.setup.meshes[1].vertices, tank.setup.meshes[1].faces,
+                                                                    engine::kForceQuadratureSpacing * tank.setup.model.l0);
+  engine::limit_to_open_side<2>(block, tank.setup.walls.index(1), tank.setup.model.re);
+  auto loads = [&] {
+    const double t = tank.load().force.y();
+    const double b = engine::wall_load<2>(tank.setup.particles, tank.setup.model, block, engine::RigidState{}, Eigen::Vector3d::Zero(), tank.grid).force.y();
+    return std::array<double, 2>{t, b};
+  };
+  const double rho_g = 1000.0 * 9.81, H = tank.setup.free_surface_level;
+  const double floor_open = rho_g * H * 0.2, block_top = rho_g * (H - 0.1) * 0.1;  // the uncovered floor; the block's top
+  const auto before = loads();
+  INFO("without the cover: tank " << before[0] << ", block " << before[1] << " N/m");
+  CHECK(-(before[0] + before[1]) > 1.03 * (floor_open + block_top));
+  engine::mark_covered_sides<2>(tank.quad, tank.setup.walls, engine::RigidState{}, engine::kCoveredSideOffset * tank.setup.model.l0);
+  engine::mark_covered_sides<2>(block, tank.setup.walls, engine::RigidState{}, engine::kCoveredSideOffset * tank.setup.model.l0);
+  const auto after = loads();
+  INFO("covered: tank " << after[0] << ", block " << after[1] << " N/m; expected " << floor_open << " and " << block_top);
+  CHECK(after[0] == Approx(-floor_open).epsilon(1e-9));
+  CHECK(after[1] == Approx(-block_top).epsilon(1e-9));
+}
