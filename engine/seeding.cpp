@@ -96,8 +96,12 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
   // The lattice's size, counted in floating point first: a region in millimetres read as metres
   // (scale = 1000) asked for 4.6e21 points, which overflowed a 64-bit count past the limit, and the
   // seeding then tested points for hours.
+  Vec<D> cell_count;  // cells along each axis, whole numbers held as doubles
   double points_needed = static_cast<double>(basis.size());
-  for (int a = 0; a < D; ++a) points_needed *= std::max(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9), 0.0);
+  for (int a = 0; a < D; ++a) {
+    cell_count[a] = std::max(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9), 0.0);
+    points_needed *= cell_count[a];
+  }
   if (points_needed > kMaxLatticePoints) {
     std::string extent;
     for (int a = 0; a < D; ++a) extent += fmt::format("{}{:.4g}", a ? " x " : "", hi[a] - lo[a]);
@@ -105,8 +109,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
                                  "millimetres, give it scale = 0.001 (slosh check-mesh shows its extent); otherwise increase "
                                  "simulation.l0", extent, points_needed, l0));
   }
-  Eigen::Matrix<long, D, 1> cells;
-  for (int a = 0; a < D; ++a) cells[a] = static_cast<long>(std::ceil((hi[a] - lo[a]) / cell_size[a] - 1e-9));
+  const Eigen::Matrix<long, D, 1> cells = cell_count.template cast<long>();  // below the limit: exact
   // Across gravity the lattice is centred in the region: its first points sit l0/2 from the lower
   // faces, and the last one that keeps l0/2 from the upper faces may sit up to 1.5 l0 from them; the
   // lattice moves by half the difference, so both sides get the same gap. A tank at rest whose width
@@ -131,8 +134,7 @@ std::vector<Vec<D>> seed_fluid(const WallSet<D>& walls, const FluidRegion& regio
     shift[a] = 0.5 * ((hi[a] - lo[a] - last) - first);
     if (std::abs(shift[a]) < kSeedClearanceSlack * l0) shift[a] = 0.0;  // a width of whole cells, to round-off
   }
-  long total = static_cast<long>(basis.size());
-  for (int a = 0; a < D; ++a) total *= std::max(cells[a], 0L);
+  const long total = static_cast<long>(points_needed);
 
   // Inside the fluid region (before the clearance rules): the tank's interior, or a vessel's cavity.
   const double reach = (hi - lo).norm() + l0;

@@ -64,9 +64,8 @@ Setup<D> build_setup(const Scene& scene) {
       if (!scene.walls[k].is_closed) continue;
       if (tank < 0) { tank = static_cast<int>(k); continue; }
       const geometry::Aabb t = setup.walls.index(static_cast<std::size_t>(tank)).bounds(), b = setup.walls.index(k).bounds();
-      const int dims = D;
       bool inside = true, apart = false;
-      for (int a = 0; a < dims; ++a) {
+      for (int a = 0; a < D; ++a) {
         inside = inside && b.min[a] >= t.min[a] && b.max[a] <= t.max[a];
         apart = apart || b.min[a] >= t.max[a] || b.max[a] <= t.min[a];
       }

@@ -13,15 +13,14 @@ using engine::Vec;
 
 namespace {
 
+// The head of every 2D scene below: l0 = 0.01 m, a short end time (only t = 0 is read).
+std::string scene_head(const std::string& name) {
+  return "format = 1\nname = \"" + name + "\"\ndimension = 2\n[simulation]\nl0 = 0.01\nend_time = 0.1\n";
+}
+
 // A 2D box tank 0.3 m wide with water 0.2 m deep at l0 = 0.01 m, hydrostatic, at t = 0.
 std::string tank_scene(const std::string& extra = "") {
-  return R"(format = 1
-name = "probe-tank"
-dimension = 2
-[simulation]
-l0 = 0.01
-end_time = 0.1
-[fluid.region]
+  return scene_head("probe-tank") + R"([fluid.region]
 kind = "tank"
 fill_height = 0.2
 [[walls]]
@@ -128,13 +127,7 @@ TEST_CASE("in a tank with acute corners the limit to the open side reads every w
   // other wall of the tank lies closer than re near each corner, yet the fluid beside that line
   // is in front of it. A tank with one convex interior has no surface to read through, so the
   // limited load must equal the unlimited one, point for point.
-  const std::string text = R"(format = 1
-name = "wedge"
-dimension = 2
-[simulation]
-l0 = 0.01
-end_time = 0.1
-[fluid.region]
+  const std::string text = scene_head("wedge") + R"([fluid.region]
 kind = "tank"
 fill_height = 0.15
 [[walls]]
@@ -160,13 +153,7 @@ TEST_CASE("a solid wall thinner than re carries the load of the fluid on its wet
   // hydrostatic water in its cavity. Every outer face lies within re of the water through the
   // solid; read from there, the water would push on the dry faces too and the vessel would carry
   // about twice the weight (the wine glass did: 1.20 N for 0.59 N of wine).
-  const std::string text = R"(format = 1
-name = "thin-vessel"
-dimension = 2
-[simulation]
-l0 = 0.01
-end_time = 0.1
-[fluid.region]
+  const std::string text = scene_head("thin-vessel") + R"([fluid.region]
 kind = "vessel"
 wall = "cup"
 fill_height = 0.165
