@@ -167,7 +167,8 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       const double radius = pd.radius > 0.0 ? pd.radius : re;
       ps.columns = {pd.name};
       ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
-        out.push_back(engine::sample_pressure<D>(s.particles(), engine::from3<D>(to_world(s, frame, pd.position)), radius));
+        out.push_back(engine::sample_pressure<D>(s.particles(), engine::from3<D>(to_world(s, frame, pd.position)), radius, &s.walls(),
+                                                 engine::kProbeOwnWallTolerance * s.model().l0));
       };
     } else if (pd.kind == "wave_gauge") {
       ps.columns = {pd.name};
@@ -225,6 +226,19 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   const bool any_moving = setup.any_moving;
   const geometry::Aabb swept = setup.swept;
   engine::Simulation<D> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles), any_moving ? &swept : nullptr);
+  // A pressure probe reads only the fluid it can see (engine/probes.hpp): one buried in a solid
+  // sees none of the fluid in its reach and would read NaN, however deep the water over it.
+  for (const auto& pd : scene.probes) {
+    if (pd.kind != "pressure") continue;
+    const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
+    const engine::Vec<D> at = engine::from3<D>(to_world(sim, frame, pd.position));
+    const double radius = pd.radius > 0.0 ? pd.radius : re;
+    if (std::isfinite(engine::sample_pressure<D>(sim.particles(), at, radius)) &&
+        !std::isfinite(engine::sample_pressure<D>(sim.particles(), at, radius, &sim.walls(), engine::kProbeOwnWallTolerance * l0)))
+      std::fprintf(stderr, "slosh: warning: %s: probe '%s' sees none of the fluid within its reach: every particle there lies behind a "
+                   "wall more than %.3g m (a quarter of l0) from it, so it reads NaN; is it inside a solid? Place it on the wall's surface\n",
+                   pd.where.c_str(), pd.name.c_str(), engine::kProbeOwnWallTolerance * l0);
+  }
 
   std::error_code ec;
   // A run into the folder that holds its scene file (slosh run RUN/scene.toml without --out)

@@ -15,7 +15,8 @@ constexpr double kProbeFitConditionFloor = 1e-6;
 }  // namespace
 
 template <int D>
-double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius) {
+double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius, const WallSet<D>* walls,
+                       double near_to) {
   using Moments = Eigen::Matrix<double, D + 1, D + 1>;
   using Rhs = Eigen::Matrix<double, D + 1, 1>;
   struct Acc {
@@ -27,6 +28,7 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
     const Vec<D> r = (particles.position[j] - point) / radius;  // scaled so the fit is well conditioned
     const double w = kernel_weight(r.norm(), 1.0);
     if (w <= 0.0) return a;
+    if (walls && walls->blocked(to3<D>(particles.position[j]), to3<D>(point), near_to)) return a;
     Rhs basis;
     basis[0] = 1.0;
     basis.template tail<D>() = r;
@@ -41,7 +43,7 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
   return acc.b(0) / acc.M(0, 0);
 }
 
-template double sample_pressure<2>(const ParticleSet<2>&, const Vec<2>&, double);
-template double sample_pressure<3>(const ParticleSet<3>&, const Vec<3>&, double);
+template double sample_pressure<2>(const ParticleSet<2>&, const Vec<2>&, double, const WallSet<2>*, double);
+template double sample_pressure<3>(const ParticleSet<3>&, const Vec<3>&, double, const WallSet<3>*, double);
 
 }  // namespace slosh::engine

@@ -4,6 +4,7 @@
 // its radius: exact for a linear (hydrostatic) field, and unbiased at a wall, where a plain
 // kernel average would report the pressure of the particle layer's mean depth instead.
 #include "engine/particles.hpp"
+#include "engine/walls.hpp"
 
 #include <string>
 
@@ -24,8 +25,18 @@ struct ProbeDefinition {
   std::string where;    // "file:line" of its [[probes]] table, for messages
 };
 
-// NaN when no fluid particle lies within the radius.
+// A probe on a wall reads only the fluid it can see: a particle whose line to the probe crosses a
+// wall farther than this fraction of l0 from the probe lies behind that wall (the far side of a
+// baffle) or round a convex edge (on a box's top, the water banked against its face), and is left
+// out. Nearer crossings are the probe's own wall: a sensor given on a CAD surface may sit a little
+// inside it. Without the test a probe 2 cm behind a box's edge read the face's impact pressure
+// (docs/decisions.md, "Probes").
+constexpr double kProbeOwnWallTolerance = 0.25;
+
+// NaN when no fluid particle lies within the radius. walls: when given, the fluid behind a wall
+// (seen from the point, beyond near_to m of it) is left out.
 template <int D>
-double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius);
+double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius,
+                       const WallSet<D>* walls = nullptr, double near_to = 0.0);
 
 }  // namespace slosh::engine

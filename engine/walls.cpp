@@ -137,6 +137,23 @@ bool WallSet<D>::first_crossing(std::size_t w, const Eigen::Vector3d& from, cons
 }
 
 template <int D>
+bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to) const {
+  const double length = (to - from).norm();
+  if (length <= near_to) return false;
+  // The first crossing from `from` is the farthest from `to`: the segment is blocked when it lies
+  // before the last near_to of the segment.
+  const double t_limit = 1.0 - near_to / length;
+  for (const Wall& wall : walls_) {
+    double t;
+    Eigen::Vector3d normal;
+    const bool crossed = wall.motion ? wall.index->first_crossing(wall.state.to_body(from), wall.state.to_body(to), t, normal)
+                                     : wall.index->first_crossing(from, to, t, normal);
+    if (crossed && t < t_limit) return true;
+  }
+  return false;
+}
+
+template <int D>
 Vec<D> WallSet<D>::velocity(std::size_t w, const Vec<D>& x) const {
   const Wall& wall = walls_[w];
   return wall.motion ? from3<D>(wall.state.velocity(to3<D>(x))) : Vec<D>::Zero();

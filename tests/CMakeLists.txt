@@ -10,6 +10,7 @@ add_executable(slosh_tests
   engine/hydrostatic_test.cpp
   engine/motion_test.cpp
   engine/tank_probes_test.cpp
+  engine/probes_test.cpp
   engine/amg_test.cpp
   core/parallel_test.cpp
   geometry/closest_point_test.cpp

@@ -1,0 +1,104 @@
+// Pressure probes on a wall read only the fluid they can see (engine/probes.hpp): fluid round a
+// convex edge or behind a wall is left out, the probe's own wall within a quarter spacing is not.
+#include "engine/probes.hpp"
+#include "engine/walls.hpp"
+#include "geometry/mesh.hpp"
+#include "geometry/primitives.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace slosh::engine;
+namespace geo = slosh::geometry;
+
+namespace {
+
+constexpr double kL0 = 0.02;  // m, the lattice spacing of the synthetic particles
+
+// A unit square (2D) or cube (3D) solid at [0, 1]^D.
+template <int D>
+WallSet<D> unit_block() {
+  WallSet<D> walls;
+  if constexpr (D == 2) walls.add("block", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  else walls.add("block", geo::make_triangle_index(geo::make_box(Vec<3>(0, 0, 0), Vec<3>(1, 1, 1))), true);
+  return walls;
+}
+
+// Fluid on the block's top (the last axis above 1) carrying a linear field, and fluid banked
+// against its face x = 1 below the top at a much higher pressure, as in front of a box hit by a
+// dam break. The lattice is offset by half a spacing from both faces.
+template <int D>
+ParticleSet<D> top_and_face_fluid(double top_value, double face_value) {
+  ParticleSet<D> p;
+  const int n = 20;  // 0.4 m of fluid on each side
+  auto add = [&](const Vec<D>& x, double value) {
+    p.resize(p.size() + 1);
+    p.position.back() = x;
+    p.pressure.back() = value;
+  };
+  const int side = D == 3 ? 2 * n : 1;
+  for (int a = 0; a < 3 * n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < side; ++c) {
+        Vec<D> x;
+        x[0] = 0.6 + (a + 0.5) * kL0;  // x from 0.6 to 1.8, over the edge at x = 1
+        x[D - 1] = 1.0 + (b + 0.5) * kL0;  // above the top
+        if constexpr (D == 3) x[1] = 0.1 + (c + 0.5) * kL0;
+        add(x, top_value + 2000.0 * (x[0] - 0.95) - 5000.0 * (x[D - 1] - 1.0));
+        if (x[0] > 1.0) {
+          Vec<D> y = x;
+          y[D - 1] = 1.0 - (b + 0.5) * kL0;  // beside the face, below the top
+          add(y, face_value);
+        }
+      }
+  return p;
+}
+
+template <int D>
+Vec<D> on_top(double x, double below = 0.0) {
+  Vec<D> v = Vec<D>::Constant(0.5);
+  v[0] = x;
+  v[D - 1] = 1.0 - below;
+  return v;
+}
+
+}  // namespace
+
+TEMPLATE_TEST_CASE_SIG("a probe on a box's top reads the top's fluid, not the face's round the edge", "[probes]", ((int D), D), 2, 3) {
+  const WallSet<D> walls = unit_block<D>();
+  const ParticleSet<D> fluid = top_and_face_fluid<D>(1000.0, 20000.0);
+  const double radius = 2.1 * kL0 * 2.5;  // 0.105 m: past the edge 0.05 m away, to the face's fluid
+  const Vec<D> probe = on_top<D>(0.95);
+  const double seen = sample_pressure<D>(fluid, probe, radius, &walls, kProbeOwnWallTolerance * kL0);
+  const double blind = sample_pressure<D>(fluid, probe, radius);
+  // The top's field is linear, so the fit of the fluid it sees is exact at the probe.
+  CHECK(seen == Approx(1000.0).margin(1e-6));
+  // Without the test the face's 20 kPa enters the fit (the test would not be needed otherwise).
+  CHECK(std::abs(blind - 1000.0) > 100.0);
+}
+
+TEMPLATE_TEST_CASE_SIG("a probe a little inside its wall still reads; one buried deeper reads nothing", "[probes]", ((int D), D), 2, 3) {
+  const WallSet<D> walls = unit_block<D>();
+  const ParticleSet<D> fluid = top_and_face_fluid<D>(1000.0, 20000.0);
+  const double radius = 3.0 * kL0;  // two rows of the top's fluid within reach of the deep probe
+  const double tolerance = kProbeOwnWallTolerance * kL0;
+  // 0.2 l0 inside the top: the crossing of the top face lies within the tolerance of the probe
+  // for every particle straight above or nearly so; the fit is still of the top's linear field.
+  const double shallow = sample_pressure<D>(fluid, on_top<D>(0.7, 0.2 * kL0), radius, &walls, tolerance);
+  CHECK(std::isfinite(shallow));
+  // One spacing inside: every particle within reach lies behind the top face, beyond the tolerance.
+  const double deep = sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius, &walls, tolerance);
+  CHECK(std::isnan(deep));
+  CHECK(std::isfinite(sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius)));  // what the run warns about
+}
+
+TEST_CASE("WallSet::blocked: the crossing's distance from the end point decides", "[probes]") {
+  const WallSet<2> walls = unit_block<2>();
+  const Eigen::Vector3d above(0.5, 1.5, 0.0), beside(1.5, 0.5, 0.0);
+  CHECK_FALSE(walls.blocked(above, Eigen::Vector3d(0.5, 1.0, 0.0), 1e-9));     // ends on the top face
+  CHECK_FALSE(walls.blocked(above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.011));   // 0.01 inside, tolerance 0.011
+  CHECK(walls.blocked(above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.009));         // tolerance 0.009
+  CHECK(walls.blocked(beside, Eigen::Vector3d(0.9, 1.0, 0.0), 0.005));         // through the block, 0.1 from the end
+  CHECK_FALSE(walls.blocked(Eigen::Vector3d(1.5, 1.5, 0.0), Eigen::Vector3d(1.2, 1.2, 0.0), 0.0));  // nothing between
+}
