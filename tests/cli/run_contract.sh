@@ -92,4 +92,16 @@ grep -q '"scene": "hard-mesh-coarse-3d"' "$work/mesh-again/summary.json" || { ec
 if "$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; then echo "FAIL: a run into its scene's folder was accepted"; exit 1; fi
 [ -s "$work/mesh/probes.csv" ] || { echo "FAIL: the refused run deleted the run it was reading"; exit 1; }
 echo "ok   RUN/scene.toml repeats the run"
+# A pressure probe reads only the fluid it can see (engine/probes.hpp): one a spacing below the
+# floor has fluid within its reach, all of it behind the floor, so it reads NaN, and the run says
+# so at t = 0; the one on the floor reads as before.
+cp "$root/scenarios/hydrostatic-90-2d.toml" "$work/buried.toml"
+printf '[[probes]]\nname = "under_floor"\nkind = "pressure"\nposition = [0.3, -0.04]\n' >> "$work/buried.toml"
+msg=$("$slosh" run "$work/buried.toml" --out "$work/buried" -q --set simulation.l0=0.04 --set simulation.end_time=0.02 2>&1)
+grep -q "probe 'under_floor' sees none of the fluid within its reach" <<<"$msg" || { echo "FAIL: a buried probe went unreported: $msg"; exit 1; }
+grep -q "probe 'bottom_centre'" <<<"$msg" && { echo "FAIL: the floor probe was called buried: $msg"; exit 1; }
+/usr/bin/python3 -c 'import csv, math, sys; rows = list(csv.DictReader(open(sys.argv[1])))
+assert all(math.isnan(float(r["under_floor"])) for r in rows) and all(math.isfinite(float(r["bottom_centre"])) for r in rows), rows[:2]' \
+  "$work/buried/probes.csv" || { echo "FAIL: the buried probe read fluid behind the floor, or the floor probe read NaN"; exit 1; }
+echo "ok   a probe buried a spacing below the floor reads NaN, with a warning at t = 0"
 echo "ok   run folder contract"
