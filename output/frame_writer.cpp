@@ -5,6 +5,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -121,6 +122,7 @@ void FrameWriter::write_header_data(int dimension, double l0, const std::vector<
   }
   H5Gclose(group);
   H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  walls_ = walls;
 }
 
 void FrameWriter::write(const Frame& f) {
@@ -137,8 +139,39 @@ void FrameWriter::write(const Frame& f) {
   }
 }
 
+// ParaView cannot apply a pose to a mesh from the XDMF index, so a wall away from its rest pose is
+// written in the world frame with the frame (a static wall's pose is the identity, exactly, and
+// costs nothing).
+void FrameWriter::place_walls(long long group, const std::vector<double>& pose, std::vector<std::uint8_t>& placed) {
+  static const double identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  hid_t walls_group = -1;
+  std::vector<double> world;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const double* p = &pose[12 * w];
+    if (std::equal(p, p + 12, identity)) continue;
+    if (walls_group < 0) {
+      walls_group = H5Gcreate2(group, "wall_vertices", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      if (walls_group < 0) throw OutputError("cannot create its wall_vertices group");
+    }
+    const std::vector<double>& body = walls_[w].vertices;
+    world.resize(body.size());
+    for (std::size_t v = 0; v + 2 < body.size(); v += 3)
+      for (int r = 0; r < 3; ++r) world[v + r] = p[3 * r] * body[v] + p[3 * r + 1] * body[v + 1] + p[3 * r + 2] * body[v + 2] + p[9 + r];
+    try {
+      write_dataset(walls_group, fmt::format("{:02d}", w).c_str(), H5T_NATIVE_DOUBLE, world.data(), world.size() / 3, 3, "m");
+    } catch (const OutputError&) {
+      H5Gclose(walls_group);
+      throw;
+    }
+    placed[w] = 1;
+  }
+  if (walls_group >= 0 && H5Gclose(walls_group) < 0) throw OutputError("cannot close its wall_vertices group");
+}
+
 void FrameWriter::write_frame(const Frame& f) {
   const int k = frames_written();
+  std::vector<std::uint8_t> placed;
+  bool own_index = false;
   const std::size_t n = f.pressure.size();
   const hid_t g = H5Gcreate2(file_, frame_name(k).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (g < 0) throw OutputError("cannot create its group");
@@ -150,6 +183,29 @@ void FrameWriter::write_frame(const Frame& f) {
     write_dataset(g, "free_surface", H5T_NATIVE_UINT8, f.free_surface.data(), n, 1, "1");
     // Each wall's pose: R row-major (1), then t (m).
     if (!f.wall_pose.empty()) write_dataset(g, "wall_pose", H5T_NATIVE_DOUBLE, f.wall_pose.data(), f.wall_pose.size() / 12, 12, "R: 1, t: m");
+    // The particles' vertex cells, 0..N-1: ParaView's Xdmf3 readers make no cell of a Polyvertex
+    // topology given without them (the points load, but nothing draws). One index at the root
+    // serves every frame of its count; a frame of another count (a particle lost) has its own.
+    if (n != shared_index_size_ || n == 0) {
+      std::vector<std::int32_t> index(n);
+      for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::int32_t>(i);
+      if (shared_index_size_ == 0 && n > 0) {
+        const hid_t root = H5Gopen2(file_, "/", H5P_DEFAULT);
+        try {
+          write_dataset(root, "point_index", H5T_NATIVE_INT32, index.data(), n, 1, "1");
+        } catch (const OutputError&) {
+          H5Gclose(root);
+          throw;
+        }
+        H5Gclose(root);
+        shared_index_size_ = n;
+      } else {
+        write_dataset(g, "point_index", H5T_NATIVE_INT32, index.data(), n, 1, "1");
+        own_index = true;
+      }
+    }
+    placed.assign(walls_.size(), 0);
+    if (f.wall_pose.size() == 12 * walls_.size()) place_walls(g, f.wall_pose, placed);
     write_string_attribute(g, "time_units", "s");
     const hid_t scalar = H5Screate(H5S_SCALAR);
     const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);
@@ -166,6 +222,8 @@ void FrameWriter::write_frame(const Frame& f) {
   if (H5Gclose(g) < 0 || H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw OutputError("cannot flush the file");
   times_.push_back(f.time);
   counts_.push_back(n);
+  placed_.push_back(std::move(placed));
+  own_index_.push_back(own_index ? 1 : 0);
   write_xdmf();
 }
 
@@ -173,19 +231,36 @@ void FrameWriter::write_xdmf() const {
   const std::string path = folder_ + "/frames.xdmf", tmp = path + ".tmp";
   {
     std::ofstream x(tmp);
+    // A temporal collection of spatial collections (what ParaView's own XDMF writer writes for a
+    // multiblock time series): each frame holds the particles and the walls as they stood.
     x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-         "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+         "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     for (std::size_t k = 0; k < times_.size(); ++k) {
       const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
       const std::size_t n = counts_[k];
-      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Uniform\">\n    <Time Value=\"{1:.9g}\"/>\n"
-                       "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"/>\n"
-                       "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
-                       k, times_[k], n, g);
-      x << fmt::format("    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
-      x << fmt::format("    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
+      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.9g}\"/>\n"
+                       "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
+                       "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"><DataItem Dimensions=\"{2}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">{4}</DataItem></Topology>\n"
+                       "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
+                       k, times_[k], n, g, own_index_[k] ? g + "/point_index" : std::string("frames.h5:/point_index"));
+      x << fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
+      x << fmt::format("     <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
       for (const char* name : {"type", "free_surface"})
-        x << fmt::format("    <Attribute Name=\"{2}\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">{1}/{2}</DataItem></Attribute>\n", n, g, name);
+        x << fmt::format("     <Attribute Name=\"{2}\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">{1}/{2}</DataItem></Attribute>\n", n, g, name);
+      x << "    </Grid>\n";
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        const WallGeometry& wall = walls_[w];
+        const std::size_t vertices = wall.vertices.size() / 3, faces = wall.faces.size() / static_cast<std::size_t>(wall.face_size);
+        if (faces == 0 || (wall.face_size != 2 && wall.face_size != 3)) continue;
+        const std::string where = placed_[k][w] ? fmt::format("{}/wall_vertices/{:02d}", g, w) : fmt::format("frames.h5:/walls/{:02d}/vertices", w);
+        const std::string topology = wall.face_size == 3 ? "TopologyType=\"Triangle\"" : "TopologyType=\"Polyline\" NodesPerElement=\"2\"";
+        // Wall names are letters, digits, '_' and '-' (scene/scene.cpp): nothing to escape.
+        x << fmt::format("    <Grid Name=\"{0}\" GridType=\"Uniform\">\n"
+                         "     <Topology {1} NumberOfElements=\"{2}\"><DataItem Dimensions=\"{2} {3}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">frames.h5:/walls/{4:02d}/faces</DataItem></Topology>\n"
+                         "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{5} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{6}</DataItem></Geometry>\n"
+                         "    </Grid>\n",
+                         wall.name, topology, faces, wall.face_size, w, vertices, where);
+      }
       x << "   </Grid>\n";
     }
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";

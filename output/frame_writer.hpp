@@ -1,12 +1,17 @@
 #pragma once
 // The run folder's files (README.md, "Run folder"):
 //   frames.h5    /frames/NNNNNN/{position (N x 3), velocity (N x 3), pressure (N), type (N),
-//                free_surface (N)}, attribute time (s); the file is flushed after every frame, so a
+//                free_surface (N)}, attribute time (s); /point_index (0..N-1, the particles' vertex
+//                cells for frames.xdmf; a frame of another count has its own); the file is flushed after every frame, so a
 //                run stopped at any moment leaves every finished frame readable;
-//   frames.xdmf  a ParaView time series over frames.h5, rewritten (atomically) after every frame;
+//   frames.xdmf  a ParaView time series over frames.h5, rewritten (atomically) after every frame:
+//                per frame a collection of the particles (Polyvertex) and every wall (Triangle,
+//                or Polyline in 2D) where it stands at that frame;
 //                /walls/NN/{vertices (V x 3, body frame), faces (F x 3 triangles or F x 2 segments)},
 //                attributes name, closed; root attributes dimension, l0; per frame wall_pose (W x 12:
 //                R row-major, then t; x_world = R x_body + t), so a run folder renders on its own;
+//                a frame whose wall is away from its rest pose also holds that wall's vertices in
+//                the world frame, /frames/NNNNNN/wall_vertices/NN (V x 3), for frames.xdmf;
 //   probes.csv   time,NAME1,NAME2,... one row per probe sample, flushed per row.
 #include <cstdint>
 #include <fstream>
@@ -49,12 +54,17 @@ class FrameWriter {
  private:
   void write_frame(const Frame& frame);
   void write_header_data(int dimension, double l0, const std::vector<WallGeometry>& walls);
+  void place_walls(long long group, const std::vector<double>& pose, std::vector<std::uint8_t>& placed);
   void write_xdmf() const;
   bool failed_ = false;
   std::string folder_;
   long long file_ = -1;  // hid_t
   std::vector<double> times_;
   std::vector<std::size_t> counts_;
+  std::vector<WallGeometry> walls_;                 // the header's, to place moving walls per frame
+  std::vector<std::vector<std::uint8_t>> placed_;  // per frame, per wall: world vertices written
+  std::vector<std::uint8_t> own_index_;             // per frame: its own point_index (another count)
+  std::size_t shared_index_size_ = 0;              // length of /point_index, 0 until written
 };
 
 class ProbeWriter {

@@ -36,13 +36,16 @@ add_test(NAME cli_check_mesh COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_
 add_test(NAME cli_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render.sh $<TARGET_FILE:slosh>)
 add_test(NAME moving_tanks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/moving_tanks.sh $<TARGET_FILE:slosh>)
 add_test(NAME corner_study COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corner_study_check.sh $<TARGET_FILE:slosh>)
+# frames.xdmf as ParaView reads it: skipped (exit 77) where ParaView's pvbatch is not installed.
+add_test(NAME paraview_open COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paraview_check.sh $<TARGET_FILE:slosh>)
+set_tests_properties(paraview_open PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME dambreak_experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/dambreak_check.sh $<TARGET_FILE:slosh>)
 # libFuzzer on the mesh import and checks (tests/fuzz/run_fuzz.sh builds it with clang++ beside
 # this GCC build): 600 inputs from a fixed seed, about 25 s here, plus about a minute to compile the
 # first time.
 add_test(NAME fuzz_import COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_CURRENT_BINARY_DIR}/fuzz --runs 600)
 set_tests_properties(fuzz_import PROPERTIES TIMEOUT 300)
-set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases moving_tanks corner_study dambreak_experiment PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+set_tests_properties(unit validation cli_bad_input cli_run_contract cli_check_mesh cli_render hard_cases moving_tanks corner_study dambreak_experiment paraview_open PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 # Speed against error (issue #7): the report tool at --quick size, and the micro-benchmarks
 # (tests/bench) with their smoke test.

@@ -92,6 +92,49 @@ grep -q '"scene": "hard-mesh-coarse-3d"' "$work/mesh-again/summary.json" || { ec
 if "$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; then echo "FAIL: a run into its scene's folder was accepted"; exit 1; fi
 [ -s "$work/mesh/probes.csv" ] || { echo "FAIL: the refused run deleted the run it was reading"; exit 1; }
 echo "ok   RUN/scene.toml repeats the run"
+# frames.xdmf shows the walls where they stood (ParaView reads nothing else): every frame is a
+# collection of the particles and each wall, the tank of a surge run moves, so its frames point to
+# world-frame vertices that must be R x_body + t of that frame's pose, and a frame at rest points
+# to the body-frame vertices.
+"$slosh" run "$root/scenarios/sloshing-surge-3d.toml" --out "$work/surge" -q \
+  --set simulation.l0=0.05 --set simulation.end_time=0.3 --set output.frame_interval=0.1
+if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
+  /usr/bin/python3 - "$work/surge" <<'PY' || { echo "FAIL: frames.xdmf does not place the walls"; exit 1; }
+import sys, h5py, numpy as np, xml.etree.ElementTree as ET
+run = sys.argv[1]
+h = h5py.File(run + "/frames.h5", "r")
+walls = [h["walls"][w] for w in sorted(h["walls"].keys())]
+frames = ET.parse(run + "/frames.xdmf").getroot().find("Domain/Grid").findall("Grid")
+assert len(frames) == len(h["frames"]) >= 3, (len(frames), len(h["frames"]))
+def data(item):
+    path = item.text.strip()
+    assert path.startswith("frames.h5:"), path
+    d = h[path[len("frames.h5:"):]][:]
+    assert list(d.shape) == [int(v) for v in item.get("Dimensions").split()], (path, d.shape, item.get("Dimensions"))
+    return d
+moved = 0
+for k, frame in enumerate(frames):
+    assert frame.get("CollectionType") == "Spatial" and frame.find("Time") is not None, frame.attrib
+    grids = {g.get("Name"): g for g in frame.findall("Grid")}
+    assert set(grids) == {"particles"} | {w.attrs["name"].decode() if isinstance(w.attrs["name"], bytes) else w.attrs["name"] for w in walls}, grids.keys()
+    # The particles' vertex cells: without them ParaView's Xdmf3 readers draw nothing.
+    n = h["frames"][f"{k:06d}"]["pressure"].shape[0]
+    assert (data(grids["particles"].find("Topology/DataItem")) == np.arange(n)).all(), k
+    pose = h["frames"][f"{k:06d}"]["wall_pose"][:]
+    for w, wall in enumerate(walls):
+        name = wall.attrs["name"]
+        g = grids[name.decode() if isinstance(name, bytes) else name]
+        faces = data(g.find("Topology/DataItem"))
+        assert (faces == wall["faces"][:]).all() and g.find("Topology").get("TopologyType") == "Triangle"
+        xyz = data(g.find("Geometry/DataItem"))
+        R, t = pose[w, :9].reshape(3, 3), pose[w, 9:]
+        want = wall["vertices"][:] @ R.T + t
+        assert np.abs(xyz - want).max() < 1e-12, (k, w, np.abs(xyz - want).max())
+        moved += not np.allclose(R @ [1, 1, 1] + t, [1, 1, 1], atol=0, rtol=0)
+assert moved >= 2, "the surge tank never left its rest pose in the index"
+print(f"ok   frames.xdmf: {len(frames)} frames, each the particles and {len(walls)} wall(s) where they stood ({moved} moved)")
+PY
+fi
 # A pressure probe reads only the fluid it can see (engine/probes.hpp): one a spacing below the
 # floor has fluid within its reach, all of it behind the floor, so it reads NaN, and the run says
 # so at t = 0; the one on the floor reads as before.

@@ -10,6 +10,8 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 using namespace slosh;
 
@@ -166,4 +168,27 @@ TEST_CASE("a camera preset the scene cannot use is refused as the scene is read"
   CHECK_THROWS_WITH(render::read_scene_render(odd), Catch::Contains("odd-3d.toml:3") && Catch::Contains("unknown"));
   const std::string ok = test::write_temp("side-3d.toml", "dimension = 3\n[render.camera]\npreset = \"side\"\n");
   CHECK(*render::read_scene_render(ok).settings.preset == "side");
+}
+
+TEST_CASE("frames.xdmf gives each frame vertex cells of its own count and its walls where they stood", "[render][output]") {
+  test::SyntheticRun run;
+  // A particle lost between the frames: the second frame needs an index of its own count.
+  run.frames = {small_frame(0.0, 4), small_frame(0.1, 3), small_frame(0.2, 3)};
+  run.walls = {test::box_wall(0, 0, 0, 1, 1, 1)};
+  run.wall_poses = {{1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5, 0, 0}, {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}};
+  const std::string dir = test::write_run(test::temp_dir() + "/run-xdmf-index", run);
+  std::ifstream in(dir + "/frames.xdmf");
+  const std::string xdmf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Frame 0 uses the shared index, frames 1 and 2 (3 particles) their own.
+  CHECK(xdmf.find("Dimensions=\"4\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">frames.h5:/point_index<") != std::string::npos);
+  CHECK(xdmf.find("frames.h5:/frames/000001/point_index<") != std::string::npos);
+  CHECK(xdmf.find("frames.h5:/frames/000002/point_index<") != std::string::npos);
+  CHECK(output::read_frame_dataset(dir + "/frames.h5", 1, "point_index") == std::vector<double>{0, 1, 2});
+  // The box at rest in frames 0 and 2 is the body-frame mesh; moved in frame 1, its own vertices.
+  CHECK(xdmf.find("frames.h5:/frames/000001/wall_vertices/00<") != std::string::npos);
+  CHECK(xdmf.find("frames.h5:/frames/000000/wall_vertices") == std::string::npos);
+  CHECK(xdmf.find("frames.h5:/frames/000002/wall_vertices") == std::string::npos);
+  const std::vector<double> moved = output::read_frame_dataset(dir + "/frames.h5", 1, "wall_vertices/00");
+  REQUIRE(moved.size() == run.walls[0].vertices.size());
+  for (std::size_t i = 0; i < moved.size(); ++i) CHECK(moved[i] == run.walls[0].vertices[i] + (i % 3 == 0 ? 0.5 : 0.0));
 }
