@@ -238,7 +238,7 @@ void FrameWriter::write_xdmf() const {
     for (std::size_t k = 0; k < times_.size(); ++k) {
       const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
       const std::size_t n = counts_[k];
-      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.9g}\"/>\n"
+      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.17g}\"/>\n"
                        "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
                        "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"><DataItem Dimensions=\"{2}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">{4}</DataItem></Topology>\n"
                        "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",

@@ -14,7 +14,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 for scene in sloshing-surge-3d sloshing-roll-2d; do
   "$slosh" run "$root/scenarios/$scene.toml" --out "$work/$scene" -q --set simulation.l0=0.05 \
-    --set simulation.end_time=0.3 --set output.frame_interval=0.1
+    --set simulation.end_time=1.0 --set output.frame_interval=0.05
   pvbatch "$root/tests/cli/paraview_open.py" "$work/$scene" > "$work/out" 2> "$work/err" && [ "$(grep -c '^ok' "$work/out")" -eq 3 ] \
     || { cat "$work/out"; grep -v '0x' "$work/err" | tail -20; echo "FAIL: ParaView did not read $scene's frames.xdmf as frames.h5 holds it"; exit 1; }
   grep '^ok' "$work/out"

@@ -10,6 +10,7 @@ from vtkmodules.vtkCommonDataModel import vtkCompositeDataSet
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 POSITION_TOLERANCE_M = 1e-12   # m: ParaView reads the stored doubles; only R x + t's rounding differs
+TIME_TOLERANCE_S = 1e-12       # s: frames.xdmf writes each time to 17 digits, ParaView parses it back
 
 run = os.path.abspath(sys.argv[1])
 h = h5py.File(os.path.join(run, "frames.h5"), "r")
@@ -24,7 +25,7 @@ for label, reader in readers:
     times = list(reader.TimestepValues)
     assert len(times) == len(frames), (label, len(times), len(frames))
     for k, (t, f) in enumerate(zip(times, frames)):
-        assert abs(t - f.attrs["time"]) < 1e-9, (label, k, t, f.attrs["time"])
+        assert abs(t - f.attrs["time"]) <= TIME_TOLERANCE_S, (label, k, t, f.attrs["time"])
         reader.UpdatePipeline(t)
         data = sm.Fetch(reader)
         blocks = {}
