@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -165,6 +166,29 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     }
     if (pd.kind == "pressure") {
       const double radius = pd.radius > 0.0 ? pd.radius : re;
+      // A pressure probe sees only the fluid on its side of the walls (engine/probes.hpp): one
+      // inside a solid, or outside the tank, deeper than the own-wall tolerance reads NaN in every
+      // row. Refused where that holds for the whole run: every closed wall rides with the probe's
+      // frame (all at rest for a world probe), and the fluid is a tank's (a vessel's fluid lies
+      // outside its solid, where the tank rule would call the probe buried).
+      const std::vector<engine::MotionSpec> none;
+      const std::vector<engine::MotionSpec>& carrier = frame < 0 ? none : scene.walls[static_cast<std::size_t>(frame)].motion;
+      bool fixed_relative = scene.region.kind != engine::FluidRegion::Kind::vessel;
+      for (std::size_t k = 0; k < scene.walls.size(); ++k)
+        if (setup.walls.is_closed(k) && !same_motion(scene.walls[k].motion, carrier)) fixed_relative = false;
+      const double tolerance = engine::kProbeOwnWallTolerance * l0;
+      const Eigen::Vector3d at = initial_world(frame, pd.position);
+      if (fixed_relative && !setup.walls.is_inside_tank(engine::from3<D>(at))) {
+        std::array<geometry::WallCandidate, 1> near;
+        bool on_a_wall = false;
+        for (std::size_t k = 0; k < setup.walls.size() && !on_a_wall; ++k) on_a_wall = setup.walls.query_within(k, at, tolerance, near) > 0;
+        if (!on_a_wall)
+          throw InputError(fmt::format("{}: probe '{}' at ({:.4g}, {:.4g}{}) m lies inside a solid wall or outside the tank, more than "
+                                       "{:.3g} m (l0 x {:g}) from any wall's surface: it sees none of the fluid and would read NaN in "
+                                       "every row; place it on the wetted surface (within {:.3g} m of it) or in the fluid",
+                                       pd.where, pd.name, at.x(), at.y(), D == 3 ? fmt::format(", {:.4g}", at.z()) : "", tolerance,
+                                       engine::kProbeOwnWallTolerance, tolerance));
+      }
       ps.columns = {pd.name};
       ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
         out.push_back(engine::sample_pressure<D>(s.particles(), engine::from3<D>(to_world(s, frame, pd.position)), radius, &s.walls(),
@@ -235,9 +259,10 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     const double radius = pd.radius > 0.0 ? pd.radius : re;
     if (std::isfinite(engine::sample_pressure<D>(sim.particles(), at, radius)) &&
         !std::isfinite(engine::sample_pressure<D>(sim.particles(), at, radius, &sim.walls(), engine::kProbeOwnWallTolerance * l0)))
-      std::fprintf(stderr, "slosh: warning: %s: probe '%s' sees none of the fluid within its reach: every particle there lies behind a "
-                   "wall more than %.3g m (a quarter of l0) from it, so it reads NaN; is it inside a solid? Place it on the wall's surface\n",
-                   pd.where.c_str(), pd.name.c_str(), engine::kProbeOwnWallTolerance * l0);
+      std::fprintf(stderr, "slosh: warning: %s: probe '%s' sees none of the fluid within its reach at t = 0: every particle there "
+                   "lies behind a wall face more than %.3g m (l0 x %g) from it, so it reads NaN until fluid reaches its side; if it "
+                   "should be on a wall, place it on the wetted surface\n",
+                   pd.where.c_str(), pd.name.c_str(), engine::kProbeOwnWallTolerance * l0, engine::kProbeOwnWallTolerance);
   }
 
   std::error_code ec;

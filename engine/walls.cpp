@@ -138,17 +138,20 @@ bool WallSet<D>::first_crossing(std::size_t w, const Eigen::Vector3d& from, cons
 
 template <int D>
 bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to) const {
-  const double length = (to - from).norm();
-  if (length <= near_to) return false;
-  // The first crossing from `from` is the farthest from `to`: the segment is blocked when it lies
-  // before the last near_to of the segment.
-  const double t_limit = 1.0 - near_to / length;
+  // The first crossing from `from` is the farthest from `to` along the segment. It is the probe's
+  // own wall when the probe lies within near_to of the crossed face's plane: a probe near_to
+  // deep in its wall is that far from the face whatever the particle's angle (measured along the
+  // segment, a particle at a grazing angle would cross the face many times farther away).
   for (const Wall& wall : walls_) {
+    const Eigen::Vector3d a = wall.motion ? wall.state.to_body(from) : from;
+    const Eigen::Vector3d b = wall.motion ? wall.state.to_body(to) : to;
     double t;
     Eigen::Vector3d normal;
-    const bool crossed = wall.motion ? wall.index->first_crossing(wall.state.to_body(from), wall.state.to_body(to), t, normal)
-                                     : wall.index->first_crossing(from, to, t, normal);
-    if (crossed && t < t_limit) return true;
+    if (!wall.index->first_crossing(a, b, t, normal)) continue;
+    const double length = normal.norm();
+    if (!(length > 0.0)) return true;  // a degenerate face: no plane to measure from
+    const Eigen::Vector3d crossing = a + t * (b - a);
+    if (std::abs((b - crossing).dot(normal)) > near_to * length) return true;
   }
   return false;
 }

@@ -64,8 +64,9 @@ class WallSet {
   // The crossing of a particle's move from `from` (at the previous pose) to `to` (at the current pose).
   bool first_crossing(std::size_t w, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double& t, Eigen::Vector3d& normal) const;
   // True when the segment from -> to (world points, both at the current pose) crosses a wall
-  // farther than `near_to` (m) from `to`: what a probe on a wall's surface uses to leave out fluid
-  // that lies behind a wall or round a convex edge (engine/probes.hpp).
+  // face whose plane lies farther than `near_to` (m) from `to`: what a probe on a wall's surface
+  // uses to leave out fluid that lies behind a wall or round a convex edge (engine/probes.hpp).
+  // Faces within near_to of `to` are the probe's own wall.
   bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to) const;
   // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
   Vec<D> velocity(std::size_t w, const Vec<D>& x) const;

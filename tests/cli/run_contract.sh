@@ -136,15 +136,21 @@ print(f"ok   frames.xdmf: {len(frames)} frames, each the particles and {len(wall
 PY
 fi
 # A pressure probe reads only the fluid it can see (engine/probes.hpp): one a spacing below the
-# floor has fluid within its reach, all of it behind the floor, so it reads NaN, and the run says
-# so at t = 0; the one on the floor reads as before.
+# floor of a tank at rest would read NaN in every row (all the fluid in its reach lies behind the
+# floor), so the run is refused with the probe's line; one l0/8 below the floor (a sensor given a
+# little inside a CAD surface) runs and reads the floor's pressure.
 cp "$root/scenarios/hydrostatic-90-2d.toml" "$work/buried.toml"
 printf '[[probes]]\nname = "under_floor"\nkind = "pressure"\nposition = [0.3, -0.04]\n' >> "$work/buried.toml"
-msg=$("$slosh" run "$work/buried.toml" --out "$work/buried" -q --set simulation.l0=0.04 --set simulation.end_time=0.02 2>&1)
-grep -q "probe 'under_floor' sees none of the fluid within its reach" <<<"$msg" || { echo "FAIL: a buried probe went unreported: $msg"; exit 1; }
-grep -q "probe 'bottom_centre'" <<<"$msg" && { echo "FAIL: the floor probe was called buried: $msg"; exit 1; }
+set +e
+msg=$("$slosh" run "$work/buried.toml" --out "$work/buried" -q --set simulation.l0=0.04 --set simulation.end_time=0.02 2>&1); rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "buried.toml:[0-9]*: probe 'under_floor' at (0.3, -0.04) m lies inside a solid wall or outside the tank" <<<"$msg" \
+  || { echo "FAIL: a probe buried below the floor was not refused (exit $rc): $msg"; exit 1; }
+cp "$root/scenarios/hydrostatic-90-2d.toml" "$work/shallow.toml"
+printf '[[probes]]\nname = "in_floor"\nkind = "pressure"\nposition = [0.3, -0.005]\n' >> "$work/shallow.toml"
+"$slosh" run "$work/shallow.toml" --out "$work/shallow" -q --set simulation.l0=0.04 --set simulation.end_time=0.02
 /usr/bin/python3 -c 'import csv, math, sys; rows = list(csv.DictReader(open(sys.argv[1])))
-assert all(math.isnan(float(r["under_floor"])) for r in rows) and all(math.isfinite(float(r["bottom_centre"])) for r in rows), rows[:2]' \
-  "$work/buried/probes.csv" || { echo "FAIL: the buried probe read fluid behind the floor, or the floor probe read NaN"; exit 1; }
-echo "ok   a probe buried a spacing below the floor reads NaN, with a warning at t = 0"
+assert all(abs(float(r["in_floor"]) - float(r["bottom_centre"])) < 0.05 * float(r["bottom_centre"]) for r in rows), rows[:2]' \
+  "$work/shallow/probes.csv" || { echo "FAIL: a probe l0/8 inside the floor did not read the floor pressure"; exit 1; }
+echo "ok   a probe a spacing below the floor is refused; one l0/8 inside it reads the floor"
 echo "ok   run folder contract"

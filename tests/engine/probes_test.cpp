@@ -1,5 +1,6 @@
 // Pressure probes on a wall read only the fluid they can see (engine/probes.hpp): fluid round a
 // convex edge or behind a wall is left out, the probe's own wall within a quarter spacing is not.
+#include "engine/motion.hpp"
 #include "engine/probes.hpp"
 #include "engine/walls.hpp"
 #include "geometry/mesh.hpp"
@@ -15,6 +16,9 @@ namespace geo = slosh::geometry;
 namespace {
 
 constexpr double kL0 = 0.02;  // m, the lattice spacing of the synthetic particles
+// Pa: the least-squares fit of a linear field is exact up to the round-off of its moment sums
+// (pressures of order 1e4 Pa, a few hundred terms: about 1e-10 Pa); 1e-6 Pa leaves room.
+constexpr double kExactFitPa = 1e-6;
 
 // A unit square (2D) or cube (3D) solid at [0, 1]^D.
 template <int D>
@@ -73,7 +77,7 @@ TEMPLATE_TEST_CASE_SIG("a probe on a box's top reads the top's fluid, not the fa
   const double seen = sample_pressure<D>(fluid, probe, radius, &walls, kProbeOwnWallTolerance * kL0);
   const double blind = sample_pressure<D>(fluid, probe, radius);
   // The top's field is linear, so the fit of the fluid it sees is exact at the probe.
-  CHECK(seen == Approx(1000.0).margin(1e-6));
+  CHECK(seen == Approx(1000.0).epsilon(0).margin(kExactFitPa));
   // Without the test the face's 20 kPa enters the fit (the test would not be needed otherwise).
   CHECK(std::abs(blind - 1000.0) > 100.0);
 }
@@ -81,19 +85,24 @@ TEMPLATE_TEST_CASE_SIG("a probe on a box's top reads the top's fluid, not the fa
 TEMPLATE_TEST_CASE_SIG("a probe a little inside its wall still reads; one buried deeper reads nothing", "[probes]", ((int D), D), 2, 3) {
   const WallSet<D> walls = unit_block<D>();
   const ParticleSet<D> fluid = top_and_face_fluid<D>(1000.0, 20000.0);
-  const double radius = 3.0 * kL0;  // two rows of the top's fluid within reach of the deep probe
+  const double reach = 2.1 * kL0;  // re, a probe's default radius
   const double tolerance = kProbeOwnWallTolerance * kL0;
-  // 0.2 l0 inside the top: the crossing of the top face lies within the tolerance of the probe
-  // for every particle straight above or nearly so; the fit is still of the top's linear field.
-  const double shallow = sample_pressure<D>(fluid, on_top<D>(0.7, 0.2 * kL0), radius, &walls, tolerance);
-  CHECK(std::isfinite(shallow));
+  // Up to a quarter spacing inside the top, the probe sees all the top's fluid within its reach
+  // (its depth below the crossed face is within the tolerance at any angle), and the fit of that
+  // linear field is exact at the probe (the field's value there: 1000 + 2000 (0.7 - 0.95)).
+  for (const double depth : {0.2, 0.24}) {
+    const double shallow = sample_pressure<D>(fluid, on_top<D>(0.7, depth * kL0), reach, &walls, tolerance);
+    const double field = 1000.0 + 2000.0 * (0.7 - 0.95) + 5000.0 * depth * kL0;
+    CHECK(shallow == Approx(field).epsilon(0).margin(kExactFitPa));
+  }
   // One spacing inside: every particle within reach lies behind the top face, beyond the tolerance.
+  const double radius = 3.0 * kL0;  // two rows of the top's fluid within reach of the deep probe
   const double deep = sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius, &walls, tolerance);
   CHECK(std::isnan(deep));
   CHECK(std::isfinite(sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius)));  // what the run warns about
 }
 
-TEST_CASE("WallSet::blocked: the crossing's distance from the end point decides", "[probes]") {
+TEST_CASE("WallSet::blocked: the end point's depth below the crossed face decides", "[probes]") {
   const WallSet<2> walls = unit_block<2>();
   const Eigen::Vector3d above(0.5, 1.5, 0.0), beside(1.5, 0.5, 0.0);
   CHECK_FALSE(walls.blocked(above, Eigen::Vector3d(0.5, 1.0, 0.0), 1e-9));     // ends on the top face
@@ -101,4 +110,17 @@ TEST_CASE("WallSet::blocked: the crossing's distance from the end point decides"
   CHECK(walls.blocked(above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.009));         // tolerance 0.009
   CHECK(walls.blocked(beside, Eigen::Vector3d(0.9, 1.0, 0.0), 0.005));         // through the block, 0.1 from the end
   CHECK_FALSE(walls.blocked(Eigen::Vector3d(1.5, 1.5, 0.0), Eigen::Vector3d(1.2, 1.2, 0.0), 0.0));  // nothing between
+  // A particle at a grazing angle, 0.4 m along the top: the segment crosses the top 0.4 m from the
+  // probe, but the probe is only 0.005 below the face's plane: its own wall.
+  CHECK_FALSE(walls.blocked(Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.006));
+  CHECK(walls.blocked(Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.004));
+}
+
+TEST_CASE("WallSet::blocked: a moving wall blocks where it stands now, not where it stood", "[probes]") {
+  WallSet<2> walls = unit_block<2>();
+  walls.set_motion(0, make_motion({.kind = "constant_velocity", .axis = Eigen::Vector3d::UnitX(), .speed = 0.5, .where = "test"}));
+  walls.set_time(1.0);  // the block now spans x in [0.5, 1.5]
+  // x = 1.2 passes through the block where it stands now, x = 0.25 only where it stood.
+  CHECK(walls.blocked(Eigen::Vector3d(1.2, -0.2, 0.0), Eigen::Vector3d(1.2, 1.3, 0.0), 0.005));
+  CHECK_FALSE(walls.blocked(Eigen::Vector3d(0.25, -0.2, 0.0), Eigen::Vector3d(0.25, 1.3, 0.0), 0.005));
 }
