@@ -205,7 +205,9 @@ void FrameWriter::write_frame(const Frame& f) {
       }
     }
     placed.assign(walls_.size(), 0);
-    if (f.wall_pose.size() == 12 * walls_.size()) place_walls(g, f.wall_pose, placed);
+    if (!f.wall_pose.empty() && f.wall_pose.size() != 12 * walls_.size())
+      throw OutputError(fmt::format("its wall_pose holds {} values, 12 for each of the header's {} walls", f.wall_pose.size(), walls_.size()));
+    if (!f.wall_pose.empty()) place_walls(g, f.wall_pose, placed);
     write_string_attribute(g, "time_units", "s");
     const hid_t scalar = H5Screate(H5S_SCALAR);
     const hid_t attr = H5Acreate2(g, "time", H5T_NATIVE_DOUBLE, scalar, H5P_DEFAULT, H5P_DEFAULT);

@@ -399,6 +399,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       if (!is_plain_name(spec.name))
         throw InputError(fmt::format("{}: walls.{}.name = \"{}\": a wall name is made of letters, digits, '_' and '-' (it heads the "
                                      "probes.csv columns of its motion and loads)", where(w.raw("name")), k, spec.name));
+      if (spec.name == "particles")
+        throw InputError(fmt::format("{}: walls.{}.name = \"particles\" is the name of the particles' grid in frames.xdmf, where each "
+                                     "wall is shown by its name: give the wall another name", where(w.raw("name")), k));
       // A shape of the other dimension gets its counterpart named (a newcomer's first 3D scene
       // often starts from a 2D one).
       if (w.has("shape") && w.raw("shape").is_string()) {

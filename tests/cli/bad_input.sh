@@ -34,6 +34,9 @@ expect_error() {  # name, expected text, args...
   echo "ok   $name: $msg"
 }
 
+# A wall named "particles" would share its name with the particles' grid in frames.xdmf.
+sed 's/shape = "box"/name = "particles"\nshape = "box"/' "$good" > "$work/wall-particles.toml"
+expect_error wall-named-particles 'walls.0.name = "particles" is the name of the particles' "$work/wall-particles.toml"
 sed 's/l0 = 0.02/l0 = 0/' "$good" > "$work/l0.toml"
 expect_error l0-zero "simulation.l0" "$work/l0.toml"
 sed 's/end_time = 0.05/end_time = 0.05\nbogus = 1/' "$good" > "$work/unknown.toml"
