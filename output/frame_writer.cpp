@@ -226,7 +226,17 @@ void FrameWriter::write_frame(const Frame& f) {
   counts_.push_back(n);
   placed_.push_back(std::move(placed));
   own_index_.push_back(own_index ? 1 : 0);
-  write_xdmf();
+  try {
+    write_xdmf();
+  } catch (const OutputError&) {
+    // The frame is in frames.h5 but not in the index: it is not one of the complete frames the
+    // message counts (the old frames.xdmf stays in place).
+    times_.pop_back();
+    counts_.pop_back();
+    placed_.pop_back();
+    own_index_.pop_back();
+    throw;
+  }
 }
 
 void FrameWriter::write_xdmf() const {

@@ -93,15 +93,17 @@ if "$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; then
 [ -s "$work/mesh/probes.csv" ] || { echo "FAIL: the refused run deleted the run it was reading"; exit 1; }
 echo "ok   RUN/scene.toml repeats the run"
 # frames.xdmf shows the walls where they stood (ParaView reads nothing else): every frame is a
-# collection of the particles and each wall, the tank of a surge run moves, so its frames point to
-# world-frame vertices that must be R x_body + t of that frame's pose, and a frame at rest points
-# to the body-frame vertices.
-"$slosh" run "$root/scenarios/sloshing-surge-3d.toml" --out "$work/surge" -q \
-  --set simulation.l0=0.05 --set simulation.end_time=0.3 --set output.frame_interval=0.1
-if [ -x /usr/bin/python3 ] && /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
-  /usr/bin/python3 - "$work/surge" <<'PY' || { echo "FAIL: frames.xdmf does not place the walls"; exit 1; }
+# collection of the particles and each wall; the tank of a surge run (3D, triangles) and of a roll
+# run (2D, segments) moves, so their frames point to world-frame vertices that must be
+# R x_body + t of that frame's pose, and a frame at rest points to the body-frame vertices.
+/usr/bin/python3 -c 'import h5py, numpy' || { echo "FAIL: Debian's python3-h5py and python3-numpy are needed (tools/install-deps.sh)"; exit 1; }
+for scene in sloshing-surge-3d sloshing-roll-2d; do
+  "$slosh" run "$root/scenarios/$scene.toml" --out "$work/$scene" -q \
+    --set simulation.l0=0.05 --set simulation.end_time=0.3 --set output.frame_interval=0.1
+  /usr/bin/python3 - "$work/$scene" <<'PY' || { echo "FAIL: $scene: frames.xdmf does not place the walls"; exit 1; }
 import sys, h5py, numpy as np, xml.etree.ElementTree as ET
 run = sys.argv[1]
+dimension = int(h5py.File(run + "/frames.h5", "r").attrs["dimension"])
 h = h5py.File(run + "/frames.h5", "r")
 walls = [h["walls"][w] for w in sorted(h["walls"].keys())]
 frames = ET.parse(run + "/frames.xdmf").getroot().find("Domain/Grid").findall("Grid")
@@ -125,16 +127,18 @@ for k, frame in enumerate(frames):
         name = wall.attrs["name"]
         g = grids[name.decode() if isinstance(name, bytes) else name]
         faces = data(g.find("Topology/DataItem"))
-        assert (faces == wall["faces"][:]).all() and g.find("Topology").get("TopologyType") == "Triangle"
+        topology = g.find("Topology")
+        assert (faces == wall["faces"][:]).all(), (k, w)
+        assert (topology.get("TopologyType"), topology.get("NodesPerElement")) == (("Triangle", None) if dimension == 3 else ("Polyline", "2")), topology.attrib
         xyz = data(g.find("Geometry/DataItem"))
         R, t = pose[w, :9].reshape(3, 3), pose[w, 9:]
         want = wall["vertices"][:] @ R.T + t
         assert np.abs(xyz - want).max() < 1e-12, (k, w, np.abs(xyz - want).max())
         moved += not np.allclose(R @ [1, 1, 1] + t, [1, 1, 1], atol=0, rtol=0)
 assert moved >= 2, "the surge tank never left its rest pose in the index"
-print(f"ok   frames.xdmf: {len(frames)} frames, each the particles and {len(walls)} wall(s) where they stood ({moved} moved)")
+print(f"ok   frames.xdmf ({dimension}D): {len(frames)} frames, each the particles and {len(walls)} wall(s) where they stood ({moved} moved)")
 PY
-fi
+done
 # A pressure probe reads only the fluid it can see (engine/probes.hpp): one a spacing below the
 # floor of a tank at rest would read NaN in every row (all the fluid in its reach lies behind the
 # floor), so the run is refused with the probe's line; one l0/8 below the floor (a sensor given a
