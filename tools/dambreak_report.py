@@ -28,7 +28,11 @@ How the two are compared (docs/decisions.md, "Dam break with an obstacle"):
   - The experiment's pressures carry offsets of a few tens of Pa before the water arrives: the
     mean over [0, 0.3] s is taken off each (the front reaches the box at about 0.39 s). The
     heights are taken as measured (H4 reads 0.547 m at t = 0 for a 0.55 m column).
-  - A probe with no fluid within its reach reads NaN: a dry sensor, 0 Pa or 0 m of water.
+  - A probe with no fluid within its reach, or all of it behind a wall (a probe reads only the
+    fluid it can see, engine/probes.hpp), reads NaN: a dry sensor, 0 Pa or 0 m of water. The
+    fraction of such rows is in the csv and json; a sensor NaN in every row is named.
+  - A run that stops early (exit 3) is reported with the time it reached, and no figure for a
+    window it did not reach.
   - The data file's columns "H1" and "H3" are swapped against the gauges' positions (its README):
     the gauge at x = 0.496 m is the column "H3", the one at 1.488 m the column "H1".
 
@@ -99,12 +103,20 @@ def read_experiment(path):
 
 
 def read_run(run_dir):
-    with open(os.path.join(run_dir, "probes.csv")) as f:
+    path = os.path.join(run_dir, "probes.csv")
+    with open(path) as f:
         rows = list(csv.DictReader(f))
-    out = {"time": np.array([float(r["time"]) for r in rows])}
+    if len(rows) < 2:
+        sys.exit(f"{path}: fewer than two rows; the run wrote almost nothing")
+    out = {"time": np.array([float(r["time"]) for r in rows]), "nan_fraction": {}}
     for p in PRESSURES + HEIGHTS:
+        if p not in rows[0]:
+            sys.exit(f"{path}: no column '{p}': is this a run of scenarios/dambreak-obstacle-3d.toml?")
         v = np.array([float(r[p]) for r in rows])
-        out[p] = np.where(np.isnan(v), 0.0, v)  # no fluid within reach: a dry sensor
+        # NaN: no fluid within the probe's reach, or all of it behind a wall (engine/probes.hpp): a
+        # dry sensor, 0 Pa or 0 m of water. The fraction of such rows is reported beside.
+        out["nan_fraction"][p] = float(np.mean(np.isnan(v)))
+        out[p] = np.where(np.isnan(v), 0.0, v)
     return out
 
 
@@ -123,27 +135,39 @@ def first_time(grid, v, level):
 
 
 def impulse(grid, v):
-    w = (grid >= IMPACT_WINDOW[0]) & (grid <= IMPACT_WINDOW[1])
+    # [start, end): 300 samples of 1 ms for the 0.3 s window
+    w = (grid >= IMPACT_WINDOW[0] - 0.5 / RATE_HZ) & (grid < IMPACT_WINDOW[1] - 0.5 / RATE_HZ)
     return float(np.sum(v[w]) / RATE_HZ) if w.any() else math.nan
 
 
 def compare(sim, exp, end):
-    """Both records on the common grid (averaged), and the figures of each probe."""
+    """Both records on the common grid (averaged), and the figures of each probe. The measured
+    figures are over the whole of [0, end]; a run that stopped early gets NaN for every figure
+    whose window it did not reach (an impulse over half the impact is no impulse)."""
     grid = np.arange(0.0, end + 0.5 / RATE_HZ, 1.0 / RATE_HZ)
-    grid = grid[grid <= min(end, sim["time"][-1], exp["time"][-1])]
+    grid = grid[grid <= min(end, exp["time"][-1])]
+    ran_to = float(sim["time"][-1])
+    reached = lambda t: ran_to + 0.5 / RATE_HZ >= t
+    # Past the run's last row the run's record is held at its last value (np.interp), and left out
+    # of every figure below.
     s = {k: resampled(sim["time"], sim[k], grid) for k in PRESSURES + HEIGHTS}
     e = {k: resampled(exp["time"], exp[k], grid) for k in PRESSURES + HEIGHTS}
-    m = {}
+    ran = grid <= ran_to
+    m = {"ran_to_s": ran_to}
     after = grid >= AFTER_START
+
     for p in PRESSURES:
-        m[p] = {"arrival_s": first_time(grid, s[p], ARRIVAL_PA), "arrival_exp_s": first_time(grid, e[p], ARRIVAL_PA),
-                "peak_pa": float(s[p].max()), "peak_exp_pa": float(e[p].max()),
-                "impulse_pa_s": impulse(grid, s[p]), "impulse_exp_pa_s": impulse(grid, e[p]),
-                "after_mean_pa": float(s[p][after].mean()) if after.any() else math.nan,
-                "after_mean_exp_pa": float(e[p][after].mean()) if after.any() else math.nan}
+        m[p] = {"arrival_s": first_time(grid[ran], s[p][ran], ARRIVAL_PA), "arrival_exp_s": first_time(grid, e[p], ARRIVAL_PA),
+                "peak_pa": float(s[p][ran].max()), "peak_exp_pa": float(e[p].max()),
+                "impulse_pa_s": impulse(grid, s[p]) if reached(IMPACT_WINDOW[1]) else math.nan,
+                "impulse_exp_pa_s": impulse(grid, e[p]),
+                "after_mean_pa": float(s[p][after].mean()) if after.any() and reached(end) else math.nan,
+                "after_mean_exp_pa": float(e[p][after].mean()) if after.any() else math.nan,
+                "nan_fraction": sim["nan_fraction"][p]}
     for h in HEIGHTS:
-        m[h] = {"rms_mm": float(np.sqrt(np.mean((s[h] - e[h]) ** 2)) * 1e3),
-                "wet_s": first_time(grid, s[h], WET_M), "wet_exp_s": first_time(grid, e[h], WET_M)}
+        m[h] = {"rms_mm": float(np.sqrt(np.mean((s[h] - e[h]) ** 2)) * 1e3) if reached(end) else math.nan,
+                "wet_s": first_time(grid[ran], s[h][ran], WET_M), "wet_exp_s": first_time(grid, e[h], WET_M),
+                "nan_fraction": sim["nan_fraction"][h]}
     return grid, s, e, m
 
 
@@ -159,7 +183,16 @@ AFTER_FLOOR_PA = 100.0   # Pa, the same for the mean pressure after the impact
 
 
 def against(value, measured, floor=0.0):
+    if not math.isfinite(value):
+        return NOT_REACHED
     return f"{value:.0f} ({pct(value, measured):+.0f} %)" if abs(measured) > floor else f"{value:.0f}"
+
+
+NOT_REACHED = "-"  # a figure whose window the run did not reach (it stopped early)
+
+
+def fmt(value, spec):
+    return format(value, spec) if math.isfinite(value) else NOT_REACHED
 
 
 def finite_or_none(x):
@@ -175,8 +208,17 @@ def finite_or_none(x):
 def slosh_version(slosh):
     try:
         return subprocess.run([slosh, "--version"], capture_output=True, text=True, timeout=30).stdout.strip()
-    except OSError:
+    except (OSError, subprocess.TimeoutExpired):
         return ""
+
+
+def sha256(path):
+    import hashlib
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def run(args, l0, out):
@@ -184,9 +226,11 @@ def run(args, l0, out):
     binary with the same overrides) and returns its summary."""
     path = os.path.join(out, "summary.json")
     sets = [f"simulation.l0={l0}", f"simulation.end_time={args.end}"] + list(args.set)
-    made_with = {"sets": sets, "slosh": slosh_version(args.slosh)}
+    # The binary's and the scene's bytes, not only the version: two builds of one commit with
+    # uncommitted changes carry the same version string.
+    made_with = {"sets": sets, "slosh": slosh_version(args.slosh), "slosh_sha256": sha256(args.slosh), "scene_sha256": sha256(SCENE)}
     marker = os.path.join(out, "report-run.json")  # what the run was made with, for --reuse
-    if args.reuse and os.path.exists(path) and os.path.exists(marker):
+    if args.reuse and all(os.path.exists(os.path.join(out, f)) for f in ("summary.json", "probes.csv", "report-run.json")):
         with open(path) as f:
             s = json.load(f)
         with open(marker) as f:
@@ -231,6 +275,9 @@ def main():
     args = ap.parse_args()
     if args.quick:
         args.l0, args.end = "0.05", 0.8
+    for v in args.set:
+        if v.split("=", 1)[0].strip() in ("simulation.l0", "simulation.end_time"):
+            sys.exit(f"--set {v}: the study sets l0 and the end time itself; use --l0 and --end")
     try:
         l0s = [float(v) for v in args.l0.split(",")]
     except ValueError:
@@ -266,15 +313,17 @@ def main():
                "lost": s["particles_lost"], "completed": s["completed"],
                "water_volume_ratio": round(s["particles"] * r["l0"] ** 3 / COLUMN_M3, 4),
                "guard_pushed_out": s.get("guard", {}).get("pushed_out", 0),
-               "steps_bound_by_output": bounds.get("output", 0)}
+               "steps_bound_by_output": bounds.get("output", 0), "ran_to_s": round(m["ran_to_s"], 3)}
         for p in PRESSURES:
             row[f"{p}_arrival_s"] = round(m[p]["arrival_s"], 3)
             row[f"{p}_peak_kpa"] = round(m[p]["peak_pa"] / 1e3, 2)
             row[f"{p}_impulse_pa_s"] = round(m[p]["impulse_pa_s"], 0)
             row[f"{p}_after_mean_pa"] = round(m[p]["after_mean_pa"], 0)
+            row[f"{p}_nan_fraction"] = round(m[p]["nan_fraction"], 3)
         for h in HEIGHTS:
             row[f"{h}_rms_mm"] = round(m[h]["rms_mm"], 1)
             row[f"{h}_wet_s"] = round(m[h]["wet_s"], 3)
+            row[f"{h}_nan_fraction"] = round(m[h]["nan_fraction"], 3)
         rows.append(row)
     with open(os.path.join(args.out, "dambreak.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
@@ -291,14 +340,23 @@ def main():
           "The G-StoP paper plots P1 and P3 (its 'P1' and 'P2') at l0 = 5 mm (5.5 million particles) over 4 s.",
           "These are differences from one experiment at coarse resolutions, not a convergence study.", "",
           "## Runs", "",
-          "| l0 (m) | particles | water seeded | steps | steps bound by the probe interval | wall time (s) | us/particle-step | lost | guard pushes |",
-          "|---|---|---|---|---|---|---|---|---|"]
+          "| l0 (m) | particles | water seeded | steps | steps bound by the probe interval | wall time (s) | us/particle-step | lost | guard pushes | ran to (s) |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['l0']:g} | {r['particles']} | {r['water_volume_ratio']:.3f} | {r['steps']} | {r['steps_bound_by_output']} | "
-                  f"{r['wall_time_s']} | {r['us_per_particle_step']} | {r['lost']} | {r['guard_pushed_out']} |")
+                  f"{r['wall_time_s']} | {r['us_per_particle_step']} | {r['lost']} | {r['guard_pushed_out']} | "
+                  f"{r['ran_to_s']:g}{'' if r['completed'] else ' (stopped early)'} |")
     md += ["", "Water seeded: particles x l0^3 over the column's 0.675 m^3 (the depth is whole rows at the default l0, "
            "the length is rounded down, leaving a gap at the far wall). Guard pushes: particles moved back to 0.1 l0 "
-           "from a wall (summary.json's guard.pushed_out).", ""]
+           "from a wall (summary.json's guard.pushed_out). A run that stopped early has no figure (-) for a window it did "
+           "not reach.", ""]
+    # A sensor NaN in every row had no fluid it could see all run (dry, or buried in a wall): say so.
+    for r in results:
+        never = [k for k in PRESSURES + HEIGHTS if r["metrics"][k]["nan_fraction"] == 1.0]
+        if never:
+            md += [f"At l0 = {r['l0']:g} m {', '.join(never)} read NaN in every row (no fluid it could see all run: dry, or "
+                   "inside a wall); they are reported as 0.", ""]
+            print(f"warning: l0 = {r['l0']:g} m: {', '.join(never)} read NaN in every row", file=sys.stderr)
 
     def table(title, cells, measured):
         md.extend([f"## {title}", "", f"| probe | measured | {runs_head} |", sep])
@@ -307,19 +365,19 @@ def main():
                       " | ".join(cells[k](r["metrics"]) for r in results) + " |")
         md.append("")
 
-    table("Arrival: first above 1 kPa (averaged), s", {p: (lambda m, p=p: f"{m[p]['arrival_s']:.3f}") for p in PRESSURES},
+    table("Arrival: first above 1 kPa (averaged), s", {p: (lambda m, p=p: fmt(m[p]['arrival_s'], '.3f')) for p in PRESSURES},
           lambda p: f"{e0[p]['arrival_exp_s']:.3f}")
     table(f"Impulse over [{IMPACT_WINDOW[0]:g}, {IMPACT_WINDOW[1]:g}] s, Pa s (against the measured)",
           {p: (lambda m, p=p: against(m[p]['impulse_pa_s'], m[p]['impulse_exp_pa_s'], IMPULSE_FLOOR_PA_S)) for p in PRESSURES},
           lambda p: f"{e0[p]['impulse_exp_pa_s']:.0f}")
     table(f"Peak of the {FILTER_S * 1e3:g} ms average, kPa (a one-step spike at first contact can set it)",
-          {p: (lambda m, p=p: f"{m[p]['peak_pa'] / 1e3:.1f}") for p in PRESSURES}, lambda p: f"{e0[p]['peak_exp_pa'] / 1e3:.1f}")
+          {p: (lambda m, p=p: fmt(m[p]['peak_pa'] / 1e3, '.1f')) for p in PRESSURES}, lambda p: f"{e0[p]['peak_exp_pa'] / 1e3:.1f}")
     table(f"Mean pressure over [{AFTER_START:g}, {args.end:g}] s, Pa (against the measured)",
           {p: (lambda m, p=p: against(m[p]['after_mean_pa'], m[p]['after_mean_exp_pa'], AFTER_FLOOR_PA)) for p in PRESSURES},
           lambda p: f"{e0[p]['after_mean_exp_pa']:.0f}")
-    table(f"Water heights: rms difference over [0, {args.end:g}] s, mm", {h: (lambda m, h=h: f"{m[h]['rms_mm']:.1f}") for h in HEIGHTS},
+    table(f"Water heights: rms difference over [0, {args.end:g}] s, mm", {h: (lambda m, h=h: fmt(m[h]['rms_mm'], '.1f')) for h in HEIGHTS},
           lambda h: "")
-    table("Water heights: first above 2 cm, s", {h: (lambda m, h=h: f"{m[h]['wet_s']:.3f}") for h in HEIGHTS},
+    table("Water heights: first above 2 cm, s", {h: (lambda m, h=h: fmt(m[h]['wet_s'], '.3f')) for h in HEIGHTS},
           lambda h: f"{e0[h]['wet_exp_s']:.3f}")
     with open(os.path.join(args.out, "dambreak.md"), "w") as f:
         f.write("\n".join(md) + "\n")
@@ -338,7 +396,8 @@ def main():
             ax.plot(exp["time"][raw_grid], exp[k][raw_grid] * scale, color="0.7", lw=0.5, label="experiment, raw")
             ax.plot(results[0]["grid"], results[0]["exp"][k] * scale, color="black", lw=1.2, label="experiment")
             for r, c in zip(results, colours):
-                ax.plot(r["grid"], r["sim"][k] * scale, color=c, lw=1.0, label=f"slosh l0 = {r['l0']:g} m")
+                shown = r["grid"] <= r["metrics"]["ran_to_s"]  # not past a run that stopped early
+                ax.plot(r["grid"][shown], r["sim"][k][shown] * scale, color=c, lw=1.0, label=f"slosh l0 = {r['l0']:g} m")
             ax.set_ylabel(f"{k} ({unit})" + (f"\n{PAPER_NAME[k]}" if k in PAPER_NAME else ""))
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=8, loc="upper right")

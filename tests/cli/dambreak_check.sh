@@ -8,8 +8,10 @@
 #     of this run's l0: the gauges locate the surface to a fraction of l0, and the reservoir's fall
 #     is the collapse itself (a wrong gravity, fill or seed moves it by centimetres);
 #   - ARRIVAL_S: the front reaching H3 (x = 1.488 m) and P1 (the box's face) within 0.06 s of the
-#     experiment. The model's front is 20-30 ms late at every l0 studied (docs/validation.md);
-#     0.06 s, about 15 % of the front's 0.39 s travel to the box, checks its speed, not that offset;
+#     experiment, about 15 % of the front's 0.39 s travel to the box: a wrong gravity, density or
+#     collapse moves it by more. The model's front is late at every l0 studied (docs/validation.md:
+#     P1 23-29 ms, H3 22-46 ms); this coarse run's is the latest (H3 46 ms), so the check leaves
+#     14 ms for noise at H3 and 31 ms at P1: a front that got later still would fail it;
 #   - IMPULSE_FRACTION: P1's impulse over the impact (0.35-0.65 s) within 30 % of the measured.
 #     The study's three resolutions give +12 to +22 %; the impulse, unlike the peak, is not set
 #     by the first contact's one-step spike.
