@@ -26,11 +26,11 @@ struct ProbeDefinition {
 };
 
 // A probe on a wall reads only the fluid it can see: a particle whose line to the probe crosses a
-// wall farther than this fraction of l0 from the probe lies behind that wall (the far side of a
-// baffle) or round a convex edge (on a box's top, the water banked against its face), and is left
-// out. Nearer crossings are the probe's own wall: a sensor given on a CAD surface may sit a little
-// inside it. Without the test a probe 2 cm behind a box's edge read the face's impact pressure
-// (docs/decisions.md, "Probes").
+// wall face whose plane lies farther than this fraction of l0 from the probe is behind that wall
+// (the far side of a baffle) or round a convex edge (on a box's top, the water banked against its
+// face), and is left out. A face whose plane lies nearer is the probe's own wall: a sensor given
+// on a CAD surface may sit up to l0/4 inside it. Without the test a probe 2 cm behind a box's edge
+// read the face's impact pressure (docs/decisions.md, "Probes", with the rule's known limits).
 constexpr double kProbeOwnWallTolerance = 0.25;
 
 // NaN when no fluid particle lies within the radius. walls: when given, the fluid behind a wall

@@ -129,6 +129,10 @@ void FrameWriter::write(const Frame& f) {
   // After a failed write the file is left as it is: the frames listed in frames.xdmf are the
   // complete ones, and no further HDF5 call is made on a file that could not take the last.
   if (failed_) throw OutputError(fmt::format("{}/frames.h5: an earlier frame could not be written", folder_));
+  // A caller's error, not the disk's: checked before anything of the frame is written.
+  if (!f.wall_pose.empty() && f.wall_pose.size() != 12 * walls_.size())
+    throw OutputError(fmt::format("{}/frames.h5: frame {}: its wall_pose holds {} values, not 12 for each of the header's {} walls",
+                                  folder_, frames_written(), f.wall_pose.size(), walls_.size()));
   try {
     write_frame(f);
   } catch (const OutputError& e) {
@@ -205,8 +209,6 @@ void FrameWriter::write_frame(const Frame& f) {
       }
     }
     placed.assign(walls_.size(), 0);
-    if (!f.wall_pose.empty() && f.wall_pose.size() != 12 * walls_.size())
-      throw OutputError(fmt::format("its wall_pose holds {} values, 12 for each of the header's {} walls", f.wall_pose.size(), walls_.size()));
     if (!f.wall_pose.empty()) place_walls(g, f.wall_pose, placed);
     write_string_attribute(g, "time_units", "s");
     const hid_t scalar = H5Screate(H5S_SCALAR);

@@ -158,7 +158,7 @@ def compare(sim, exp, end):
 
     for p in PRESSURES:
         m[p] = {"arrival_s": first_time(grid[ran], s[p][ran], ARRIVAL_PA), "arrival_exp_s": first_time(grid, e[p], ARRIVAL_PA),
-                "peak_pa": float(s[p][ran].max()), "peak_exp_pa": float(e[p].max()),
+                "peak_pa": float(s[p].max()) if reached(end) else math.nan, "peak_exp_pa": float(e[p].max()),
                 "impulse_pa_s": impulse(grid, s[p]) if reached(IMPACT_WINDOW[1]) else math.nan,
                 "impulse_exp_pa_s": impulse(grid, e[p]),
                 "after_mean_pa": float(s[p][after].mean()) if after.any() and reached(end) else math.nan,
@@ -228,7 +228,7 @@ def run(args, l0, out):
     sets = [f"simulation.l0={l0}", f"simulation.end_time={args.end}"] + list(args.set)
     # The binary's and the scene's bytes, not only the version: two builds of one commit with
     # uncommitted changes carry the same version string.
-    made_with = {"sets": sets, "slosh": slosh_version(args.slosh), "slosh_sha256": sha256(args.slosh), "scene_sha256": sha256(SCENE)}
+    made_with = {"sets": sets, "slosh": slosh_version(args.slosh), "slosh_sha256": args.slosh_sha256, "scene_sha256": args.scene_sha256}
     marker = os.path.join(out, "report-run.json")  # what the run was made with, for --reuse
     if args.reuse and all(os.path.exists(os.path.join(out, f)) for f in ("summary.json", "probes.csv", "report-run.json")):
         with open(path) as f:
@@ -247,6 +247,9 @@ def run(args, l0, out):
         cmd += ["--threads", str(args.threads)]
     print("running:", " ".join(cmd), flush=True)
     rc = subprocess.call(cmd)
+    # A study is one binary's: a rebuild while it runs would mix two in one table.
+    if sha256(args.slosh) != args.slosh_sha256 or sha256(SCENE) != args.scene_sha256:
+        sys.exit(f"{args.slosh} or {SCENE} changed while the study ran; run it again")
     # 0: completed; 3: stopped early with readable output (a lost particle, a collapsed step).
     if rc not in (0, 3) or not os.path.exists(path):
         sys.exit(f"{out}: slosh run failed (exit {rc}); its message is above")
@@ -296,6 +299,7 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    args.slosh_sha256, args.scene_sha256 = sha256(args.slosh), sha256(SCENE)
     exp = read_experiment(args.data)
     results = []
     for l0 in sorted(l0s, reverse=True):
@@ -354,8 +358,8 @@ def main():
     for r in results:
         never = [k for k in PRESSURES + HEIGHTS if r["metrics"][k]["nan_fraction"] == 1.0]
         if never:
-            md += [f"At l0 = {r['l0']:g} m {', '.join(never)} read NaN in every row (no fluid it could see all run: dry, or "
-                   "inside a wall); they are reported as 0.", ""]
+            md += [f"At l0 = {r['l0']:g} m {', '.join(never)} read NaN in every row the run wrote (no fluid it could see: "
+                   "dry, or inside a wall); they are reported as 0.", ""]
             print(f"warning: l0 = {r['l0']:g} m: {', '.join(never)} read NaN in every row", file=sys.stderr)
 
     def table(title, cells, measured):
@@ -382,7 +386,8 @@ def main():
     with open(os.path.join(args.out, "dambreak.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     with open(os.path.join(args.out, "dambreak.json"), "w") as f:
-        json.dump(finite_or_none({"end_s": args.end, "filter_s": FILTER_S, "sets": args.set, "runs": rows,
+        json.dump(finite_or_none({"end_s": args.end, "filter_s": FILTER_S, "sets": args.set, "slosh": slosh_version(args.slosh),
+                                  "slosh_sha256": args.slosh_sha256, "scene_sha256": args.scene_sha256, "runs": rows,
                                   "metrics": [{"l0": r["l0"], **r["metrics"]} for r in results]}), f, indent=1)
 
     # Plots.

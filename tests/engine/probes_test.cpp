@@ -118,7 +118,12 @@ TEST_CASE("WallSet::blocked: the end point's depth below the crossed face decide
 
 TEST_CASE("WallSet::blocked: a moving wall blocks where it stands now, not where it stood", "[probes]") {
   WallSet<2> walls = unit_block<2>();
-  walls.set_motion(0, make_motion({.kind = "constant_velocity", .axis = Eigen::Vector3d::UnitX(), .speed = 0.5, .where = "test"}));
+  MotionSpec slide;
+  slide.kind = "constant_velocity";
+  slide.axis = Eigen::Vector3d::UnitX();
+  slide.speed = 0.5;  // m/s
+  slide.where = "test";
+  walls.set_motion(0, make_motion(slide));
   walls.set_time(1.0);  // the block now spans x in [0.5, 1.5]
   // x = 1.2 passes through the block where it stands now, x = 0.25 only where it stood.
   CHECK(walls.blocked(Eigen::Vector3d(1.2, -0.2, 0.0), Eigen::Vector3d(1.2, 1.3, 0.0), 0.005));
