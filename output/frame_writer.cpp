@@ -228,9 +228,12 @@ void FrameWriter::write_frame(const Frame& f) {
   counts_.push_back(n);
   placed_.push_back(std::move(placed));
   own_index_.push_back(own_index ? 1 : 0);
+  const std::size_t entries_before = entries_.size();
+  entries_ += xdmf_entry(static_cast<std::size_t>(k));
   try {
     write_xdmf();
   } catch (const OutputError&) {
+    entries_.resize(entries_before);
     // The frame is in frames.h5 but not in the index: it is not one of the complete frames the
     // message counts (the old frames.xdmf stays in place).
     times_.pop_back();
@@ -241,6 +244,41 @@ void FrameWriter::write_frame(const Frame& f) {
   }
 }
 
+// One frame's entry of frames.xdmf, made once when the frame is written: the index is rewritten
+// whole after every frame (atomically), and formatting every entry again each time made the
+// output phase grow as frames squared (a 2,000-frame run of 200 particles spent 9.7 of its 12.1 s
+// there).
+std::string FrameWriter::xdmf_entry(std::size_t k) const {
+  const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
+  const std::size_t n = counts_[k];
+  std::string x = fmt::format(
+      "   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.17g}\"/>\n"
+      "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
+      "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"><DataItem Dimensions=\"{2}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">{4}</DataItem></Topology>\n"
+      "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
+      k, times_[k], n, g, own_index_[k] ? g + "/point_index" : std::string("frames.h5:/point_index"));
+  x += fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
+  x += fmt::format("     <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
+  for (const char* name : {"type", "free_surface"})
+    x += fmt::format("     <Attribute Name=\"{2}\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">{1}/{2}</DataItem></Attribute>\n", n, g, name);
+  x += "    </Grid>\n";
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const WallGeometry& wall = walls_[w];
+    const std::size_t vertices = wall.vertices.size() / 3, faces = wall.faces.size() / static_cast<std::size_t>(wall.face_size);
+    if (faces == 0 || (wall.face_size != 2 && wall.face_size != 3)) continue;
+    const std::string where = placed_[k][w] ? fmt::format("{}/wall_vertices/{:02d}", g, w) : fmt::format("frames.h5:/walls/{:02d}/vertices", w);
+    const std::string topology = wall.face_size == 3 ? "TopologyType=\"Triangle\"" : "TopologyType=\"Polyline\" NodesPerElement=\"2\"";
+    // Wall names are letters, digits, '_' and '-', and not "particles" (scene/scene.cpp).
+    x += fmt::format("    <Grid Name=\"{0}\" GridType=\"Uniform\">\n"
+                     "     <Topology {1} NumberOfElements=\"{2}\"><DataItem Dimensions=\"{2} {3}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">frames.h5:/walls/{4:02d}/faces</DataItem></Topology>\n"
+                     "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{5} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{6}</DataItem></Geometry>\n"
+                     "    </Grid>\n",
+                     wall.name, topology, faces, wall.face_size, w, vertices, where);
+  }
+  x += "   </Grid>\n";
+  return x;
+}
+
 void FrameWriter::write_xdmf() const {
   const std::string path = folder_ + "/frames.xdmf", tmp = path + ".tmp";
   {
@@ -249,34 +287,7 @@ void FrameWriter::write_xdmf() const {
     // multiblock time series): each frame holds the particles and the walls as they stood.
     x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
          "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (std::size_t k = 0; k < times_.size(); ++k) {
-      const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
-      const std::size_t n = counts_[k];
-      x << fmt::format("   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.17g}\"/>\n"
-                       "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
-                       "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"><DataItem Dimensions=\"{2}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">{4}</DataItem></Topology>\n"
-                       "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
-                       k, times_[k], n, g, own_index_[k] ? g + "/point_index" : std::string("frames.h5:/point_index"));
-      x << fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
-      x << fmt::format("     <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
-      for (const char* name : {"type", "free_surface"})
-        x << fmt::format("     <Attribute Name=\"{2}\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">{1}/{2}</DataItem></Attribute>\n", n, g, name);
-      x << "    </Grid>\n";
-      for (std::size_t w = 0; w < walls_.size(); ++w) {
-        const WallGeometry& wall = walls_[w];
-        const std::size_t vertices = wall.vertices.size() / 3, faces = wall.faces.size() / static_cast<std::size_t>(wall.face_size);
-        if (faces == 0 || (wall.face_size != 2 && wall.face_size != 3)) continue;
-        const std::string where = placed_[k][w] ? fmt::format("{}/wall_vertices/{:02d}", g, w) : fmt::format("frames.h5:/walls/{:02d}/vertices", w);
-        const std::string topology = wall.face_size == 3 ? "TopologyType=\"Triangle\"" : "TopologyType=\"Polyline\" NodesPerElement=\"2\"";
-        // Wall names are letters, digits, '_' and '-' (scene/scene.cpp): nothing to escape.
-        x << fmt::format("    <Grid Name=\"{0}\" GridType=\"Uniform\">\n"
-                         "     <Topology {1} NumberOfElements=\"{2}\"><DataItem Dimensions=\"{2} {3}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">frames.h5:/walls/{4:02d}/faces</DataItem></Topology>\n"
-                         "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{5} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{6}</DataItem></Geometry>\n"
-                         "    </Grid>\n",
-                         wall.name, topology, faces, wall.face_size, w, vertices, where);
-      }
-      x << "   </Grid>\n";
-    }
+    x << entries_;
     x << "  </Grid>\n </Domain>\n</Xdmf>\n";
     x.flush();
     if (!x) throw OutputError("cannot write frames.xdmf");  // the old index stays in place

@@ -55,6 +55,7 @@ class FrameWriter {
   void write_frame(const Frame& frame);
   void write_header_data(int dimension, double l0, const std::vector<WallGeometry>& walls);
   void place_walls(long long group, const std::vector<double>& pose, std::vector<std::uint8_t>& placed);
+  std::string xdmf_entry(std::size_t k) const;
   void write_xdmf() const;
   bool failed_ = false;
   std::string folder_;
@@ -65,6 +66,7 @@ class FrameWriter {
   std::vector<std::vector<std::uint8_t>> placed_;  // per frame, per wall: world vertices written
   std::vector<std::uint8_t> own_index_;             // per frame: its own point_index (another count)
   std::size_t shared_index_size_ = 0;              // length of /point_index, 0 until written
+  std::string entries_;                            // frames.xdmf's frame entries, one per complete frame
 };
 
 class ProbeWriter {
