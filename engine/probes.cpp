@@ -23,12 +23,16 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
     Moments M = Moments::Zero();
     Rhs b = Rhs::Zero();
   };
+  // The probe's own face, found once: the crossings of faces parallel to it within near_to are
+  // the probe's own wall (engine/walls.hpp, WallSet::blocked).
+  const std::optional<Eigen::Vector3d> own = walls ? walls->nearest_face_normal(to3<D>(point), near_to) : std::nullopt;
+  const Eigen::Vector3d* own_normal = own ? &*own : nullptr;
   const Acc acc = parallel_reduce(particles.size(), Acc{}, [&](std::size_t j) {
     Acc a;
     const Vec<D> r = (particles.position[j] - point) / radius;  // scaled so the fit is well conditioned
     const double w = kernel_weight(r.norm(), 1.0);
     if (w <= 0.0) return a;
-    if (walls && walls->blocked(to3<D>(particles.position[j]), to3<D>(point), near_to)) return a;
+    if (walls && walls->blocked(to3<D>(particles.position[j]), to3<D>(point), near_to, own_normal)) return a;
     Rhs basis;
     basis[0] = 1.0;
     basis.template tail<D>() = r;

@@ -26,11 +26,12 @@ struct ProbeDefinition {
 };
 
 // A probe on a wall reads only the fluid it can see: a particle whose line to the probe crosses a
-// wall face whose plane lies farther than this fraction of l0 from the probe is behind that wall
-// (the far side of a baffle) or round a convex edge (on a box's top, the water banked against its
-// face), and is left out. A face whose plane lies nearer is the probe's own wall: a sensor given
-// on a CAD surface may sit up to l0/4 inside it. Without the test a probe 2 cm behind a box's edge
-// read the face's impact pressure (docs/decisions.md, "Probes", with the rule's known limits).
+// wall face is behind that wall (the far side of a baffle) or round a convex edge (on a box's top,
+// the water banked against its face), and is left out, unless the face is the probe's own: one
+// parallel to the probe's nearest face within this fraction of l0, whose plane lies that near
+// (WallSet::blocked). A sensor given on a CAD surface may sit up to l0/4 inside it. Without the
+// test a probe 2 cm behind a box's edge read the face's impact pressure (docs/decisions.md,
+// "Probes").
 constexpr double kProbeOwnWallTolerance = 0.25;
 
 // NaN when no fluid particle lies within the radius. walls: when given, the fluid behind a wall

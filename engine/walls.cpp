@@ -8,6 +8,8 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <span>
 
 namespace slosh::engine {
@@ -137,23 +139,42 @@ bool WallSet<D>::first_crossing(std::size_t w, const Eigen::Vector3d& from, cons
 }
 
 template <int D>
-bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to) const {
+bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to, const Eigen::Vector3d* own_normal) const {
   // The first crossing from `from` is the farthest from `to` along the segment. It is the probe's
-  // own wall when the probe lies within near_to of the crossed face's plane: a probe near_to
-  // deep in its wall is that far from the face whatever the particle's angle (measured along the
-  // segment, a particle at a grazing angle would cross the face many times farther away).
+  // own wall when it is the face the probe sits on, or sits just inside: a face parallel to the
+  // probe's nearest face (within kOwnFaceCos) whose plane lies within near_to of the probe. Told
+  // by the plane, not by the distance along the segment, which for a particle at a grazing angle
+  // is many times the depth; told by the nearest face, so that a side face within near_to of a
+  // probe near a convex edge is not taken for its own (the fluid round the edge stays out).
   for (const Wall& wall : walls_) {
     const Eigen::Vector3d a = wall.motion ? wall.state.to_body(from) : from;
     const Eigen::Vector3d b = wall.motion ? wall.state.to_body(to) : to;
     double t;
     Eigen::Vector3d normal;
     if (!wall.index->first_crossing(a, b, t, normal)) continue;
-    const double length = normal.norm();
-    if (!(length > 0.0)) return true;  // a degenerate face: no plane to measure from
     const Eigen::Vector3d crossing = a + t * (b - a);
+    // A segment that ends on a face (a probe on the surface, or in a corner of two) touches it.
+    if ((b - crossing).norm() <= kProbeTouchFraction * near_to) continue;
+    const double length = normal.norm();
+    if (!own_normal || !(length > 0.0)) return true;
+    const Eigen::Vector3d n = (wall.motion ? Eigen::Vector3d(wall.state.R * normal) : normal) / length;
+    if (std::abs(n.dot(*own_normal)) < kOwnFaceCos) return true;
     if (std::abs((b - crossing).dot(normal)) > near_to * length) return true;
   }
   return false;
+}
+
+template <int D>
+std::optional<Eigen::Vector3d> WallSet<D>::nearest_face_normal(const Eigen::Vector3d& p, double radius) const {
+  std::optional<Eigen::Vector3d> normal;
+  double nearest = std::numeric_limits<double>::infinity();
+  std::array<geometry::WallCandidate, 1> found;
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (query_within(w, p, radius, found) > 0 && found[0].distance < nearest && found[0].face_normal.norm() > 0.0) {
+      nearest = found[0].distance;
+      normal = found[0].face_normal.normalized();
+    }
+  return normal;
 }
 
 template <int D>

@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,15 @@ struct WallContact {
   int wall;         // index into the WallSet
   int primitive;    // the wall's triangle or segment that holds the point
 };
+
+// A probe's own face and a crossed face are one surface when their normals are within 30 degrees
+// (the feature-edge angle of render/: the facets of a smooth CAD surface meet at less, a box's
+// faces at 90).
+constexpr double kOwnFaceCos = 0.8660254037844386;  // cos 30 degrees
+// A segment whose crossing lies within this fraction of the own-wall tolerance of its end merely
+// ends on the face (a probe on the surface, or in a corner where two faces meet): round-off, not
+// a wall between.
+constexpr double kProbeTouchFraction = 1e-6;
 
 template <int D>
 class WallSet {
@@ -63,11 +73,16 @@ class WallSet {
   Eigen::Vector3d to_body(std::size_t w, const Eigen::Vector3d& p) const;
   // The crossing of a particle's move from `from` (at the previous pose) to `to` (at the current pose).
   bool first_crossing(std::size_t w, const Eigen::Vector3d& from, const Eigen::Vector3d& to, double& t, Eigen::Vector3d& normal) const;
-  // True when the segment from -> to (world points, both at the current pose) crosses a wall
-  // face whose plane lies farther than `near_to` (m) from `to`: what a probe on a wall's surface
-  // uses to leave out fluid that lies behind a wall or round a convex edge (engine/probes.hpp).
-  // Faces within near_to of `to` are the probe's own wall.
-  bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to) const;
+  // True when the segment from -> to (world points, both at the current pose) crosses a wall face
+  // that is not `to`'s own: what a probe on a wall's surface uses to leave out fluid that lies
+  // behind a wall or round a convex edge (engine/probes.hpp). Its own face: one parallel to
+  // own_normal (the world unit normal of its nearest face within near_to, nearest_face_normal;
+  // null when there is none) whose plane lies within near_to (m) of `to`. A segment that merely
+  // ends on a face is not blocked by it.
+  bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to, const Eigen::Vector3d* own_normal) const;
+  // The world unit normal of the face nearest p within radius (m), over every wall; none when no
+  // wall comes that near.
+  std::optional<Eigen::Vector3d> nearest_face_normal(const Eigen::Vector3d& p, double radius) const;
   // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
   Vec<D> velocity(std::size_t w, const Vec<D>& x) const;
   Vec<D> acceleration(std::size_t w, const Vec<D>& x) const;

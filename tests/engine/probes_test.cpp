@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <optional>
 
 using namespace slosh::engine;
 namespace geo = slosh::geometry;
@@ -67,6 +68,13 @@ Vec<D> on_top(double x, double below = 0.0) {
   return v;
 }
 
+// WallSet::blocked as sample_pressure calls it: with the probe's own face found first.
+template <int D>
+bool blocked(const WallSet<D>& walls, const Eigen::Vector3d& from, const Eigen::Vector3d& probe, double near_to) {
+  const std::optional<Eigen::Vector3d> own = walls.nearest_face_normal(probe, near_to);
+  return walls.blocked(from, probe, near_to, own ? &*own : nullptr);
+}
+
 }  // namespace
 
 TEMPLATE_TEST_CASE_SIG("a probe on a box's top reads the top's fluid, not the face's round the edge", "[probes]", ((int D), D), 2, 3) {
@@ -80,6 +88,17 @@ TEMPLATE_TEST_CASE_SIG("a probe on a box's top reads the top's fluid, not the fa
   CHECK(seen == Approx(1000.0).epsilon(0).margin(kExactFitPa));
   // Without the test the face's 20 kPa enters the fit (the test would not be needed otherwise).
   CHECK(std::abs(blind - 1000.0) > 100.0);
+}
+
+TEMPLATE_TEST_CASE_SIG("a probe within a quarter spacing of a convex edge does not take the side face for its own", "[probes]", ((int D), D), 2, 3) {
+  const WallSet<D> walls = unit_block<D>();
+  const ParticleSet<D> fluid = top_and_face_fluid<D>(1000.0, 20000.0);
+  const double reach = 2.1 * kL0;
+  // On the top, 0.24 l0 from the edge with the face x = 1: the face lies within the tolerance, but
+  // the probe's nearest face is the top, so the 20 kPa banked against the face stays out.
+  const double x = 1.0 - 0.24 * kL0;
+  const double seen = sample_pressure<D>(fluid, on_top<D>(x), reach, &walls, kProbeOwnWallTolerance * kL0);
+  CHECK(seen == Approx(1000.0 + 2000.0 * (x - 0.95)).epsilon(0).margin(kExactFitPa));
 }
 
 TEMPLATE_TEST_CASE_SIG("a probe a little inside its wall still reads; one buried deeper reads nothing", "[probes]", ((int D), D), 2, 3) {
@@ -102,18 +121,26 @@ TEMPLATE_TEST_CASE_SIG("a probe a little inside its wall still reads; one buried
   CHECK(std::isfinite(sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius)));  // what the run warns about
 }
 
-TEST_CASE("WallSet::blocked: the end point's depth below the crossed face decides", "[probes]") {
+TEST_CASE("WallSet::blocked: the end point's depth below its own face decides", "[probes]") {
   const WallSet<2> walls = unit_block<2>();
   const Eigen::Vector3d above(0.5, 1.5, 0.0), beside(1.5, 0.5, 0.0);
-  CHECK_FALSE(walls.blocked(above, Eigen::Vector3d(0.5, 1.0, 0.0), 1e-9));     // ends on the top face
-  CHECK_FALSE(walls.blocked(above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.011));   // 0.01 inside, tolerance 0.011
-  CHECK(walls.blocked(above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.009));         // tolerance 0.009
-  CHECK(walls.blocked(beside, Eigen::Vector3d(0.9, 1.0, 0.0), 0.005));         // through the block, 0.1 from the end
-  CHECK_FALSE(walls.blocked(Eigen::Vector3d(1.5, 1.5, 0.0), Eigen::Vector3d(1.2, 1.2, 0.0), 0.0));  // nothing between
+  CHECK_FALSE(blocked(walls, above, Eigen::Vector3d(0.5, 1.0, 0.0), 1e-9));     // ends on the top face
+  CHECK_FALSE(blocked(walls, above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.011));   // 0.01 inside, tolerance 0.011
+  CHECK(blocked(walls, above, Eigen::Vector3d(0.5, 0.99, 0.0), 0.009));         // tolerance 0.009
+  CHECK(blocked(walls, beside, Eigen::Vector3d(0.9, 1.0, 0.0), 0.005));         // through the block, 0.1 from the end
+  CHECK_FALSE(blocked(walls, Eigen::Vector3d(1.5, 1.5, 0.0), Eigen::Vector3d(1.2, 1.2, 0.0), 0.0));  // nothing between
   // A particle at a grazing angle, 0.4 m along the top: the segment crosses the top 0.4 m from the
   // probe, but the probe is only 0.005 below the face's plane: its own wall.
-  CHECK_FALSE(walls.blocked(Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.006));
-  CHECK(walls.blocked(Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.004));
+  CHECK_FALSE(blocked(walls, Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.006));
+  CHECK(blocked(walls, Eigen::Vector3d(0.1, 1.02, 0.0), Eigen::Vector3d(0.5, 0.995, 0.0), 0.004));
+  // Just past the top face's end (outside the block, 0.004 below the top's plane and beside the
+  // face x = 1's plane, 0.0057 from the corner): no face within 0.005, so none is its own and the
+  // top's fluid is behind the top (the face's plane alone would have let it through).
+  CHECK(blocked(walls, Eigen::Vector3d(0.9, 1.05, 0.0), Eigen::Vector3d(1.004, 0.996, 0.0), 0.005));
+  // A probe in the corner where the top meets the face x = 1: segments that end there touch.
+  // The nearest face is either of the two, and the other one's touch at the end must not block.
+  CHECK_FALSE(blocked(walls, Eigen::Vector3d(1.05, 0.95, 0.0), Eigen::Vector3d(1.0, 1.0, 0.0), 0.005));
+  CHECK_FALSE(blocked(walls, Eigen::Vector3d(0.95, 1.05, 0.0), Eigen::Vector3d(1.0, 1.0, 0.0), 0.005));
 }
 
 TEST_CASE("WallSet::blocked: a moving wall blocks where it stands now, not where it stood", "[probes]") {
@@ -126,6 +153,6 @@ TEST_CASE("WallSet::blocked: a moving wall blocks where it stands now, not where
   walls.set_motion(0, make_motion(slide));
   walls.set_time(1.0);  // the block now spans x in [0.5, 1.5]
   // x = 1.2 passes through the block where it stands now, x = 0.25 only where it stood.
-  CHECK(walls.blocked(Eigen::Vector3d(1.2, -0.2, 0.0), Eigen::Vector3d(1.2, 1.3, 0.0), 0.005));
-  CHECK_FALSE(walls.blocked(Eigen::Vector3d(0.25, -0.2, 0.0), Eigen::Vector3d(0.25, 1.3, 0.0), 0.005));
+  CHECK(blocked(walls, Eigen::Vector3d(1.2, -0.2, 0.0), Eigen::Vector3d(1.2, 1.3, 0.0), 0.005));
+  CHECK_FALSE(blocked(walls, Eigen::Vector3d(0.25, -0.2, 0.0), Eigen::Vector3d(0.25, 1.3, 0.0), 0.005));
 }
