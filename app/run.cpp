@@ -149,6 +149,15 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     }
     return t0 <= t1;
   };
+  // Whether every closed wall moves as `carrier` does (all at rest for an empty one) and the fluid is
+  // a tank's: where a test made at t = 0 about what lies inside a solid holds for the whole run (a
+  // vessel's fluid lies outside its solid, where the tank rule would call it covered).
+  auto closed_walls_move_with = [&](const std::vector<engine::MotionSpec>& carrier) {
+    if (scene.region.kind == engine::FluidRegion::Kind::vessel) return false;
+    for (std::size_t k = 0; k < scene.walls.size(); ++k)
+      if (setup.walls.is_closed(k) && !same_motion(scene.walls[k].motion, carrier)) return false;
+    return true;
+  };
   for (const auto& pd : scene.probes) {
     ProbeSampler<D> ps;
     const int frame = pd.frame.empty() ? -1 : wall_index(pd.frame);
@@ -169,13 +178,8 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       // A pressure probe sees only the fluid on its side of the walls (engine/probes.hpp): one
       // inside a solid, or outside the tank, deeper than the own-wall tolerance reads NaN in every
       // row. Refused where that holds for the whole run: every closed wall rides with the probe's
-      // frame (all at rest for a world probe), and the fluid is a tank's (a vessel's fluid lies
-      // outside its solid, where the tank rule would call the probe buried).
-      const std::vector<engine::MotionSpec> none;
-      const std::vector<engine::MotionSpec>& carrier = frame < 0 ? none : scene.walls[static_cast<std::size_t>(frame)].motion;
-      bool fixed_relative = scene.region.kind != engine::FluidRegion::Kind::vessel;
-      for (std::size_t k = 0; k < scene.walls.size(); ++k)
-        if (setup.walls.is_closed(k) && !same_motion(scene.walls[k].motion, carrier)) fixed_relative = false;
+      // frame (all at rest for a world probe).
+      const bool fixed_relative = closed_walls_move_with(frame < 0 ? std::vector<engine::MotionSpec>{} : scene.walls[static_cast<std::size_t>(frame)].motion);
       const double tolerance = engine::kProbeOwnWallTolerance * l0;
       const Eigen::Vector3d at = initial_world(frame, pd.position);
       if (fixed_relative && !setup.walls.is_inside_tank(engine::from3<D>(at))) {
@@ -209,11 +213,7 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       engine::limit_to_open_side<D>(*quad, setup.walls.index(static_cast<std::size_t>(w)), re);
       // Sides covered by a solid (the floor under an obstacle) read nothing. The test is made once,
       // at t = 0, so only where every closed wall moves as this wall does (all at rest, say).
-      // A vessel's fluid lies outside its solid, where the tank rule would call it covered: not there.
-      bool rigid_together = scene.region.kind != engine::FluidRegion::Kind::vessel;
-      for (std::size_t k = 0; k < scene.walls.size(); ++k)
-        if (setup.walls.is_closed(k) && !same_motion(scene.walls[k].motion, scene.walls[static_cast<std::size_t>(w)].motion)) rigid_together = false;
-      if (rigid_together)
+      if (closed_walls_move_with(scene.walls[static_cast<std::size_t>(w)].motion))
         engine::mark_covered_sides<D>(*quad, setup.walls, setup.walls.state(static_cast<std::size_t>(w)), engine::kCoveredSideOffset * l0);
       auto grid = std::make_shared<engine::CellGrid<D>>();
       for (const char* c : D == 2 ? std::vector<const char*>{"fx", "fy", "mz"} : std::vector<const char*>{"fx", "fy", "fz", "mx", "my", "mz"})

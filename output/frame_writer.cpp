@@ -224,39 +224,31 @@ void FrameWriter::write_frame(const Frame& f) {
     throw;
   }
   if (H5Gclose(g) < 0 || H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw OutputError("cannot flush the file");
-  times_.push_back(f.time);
-  counts_.push_back(n);
-  placed_.push_back(std::move(placed));
-  own_index_.push_back(own_index ? 1 : 0);
   const std::size_t entries_before = entries_.size();
-  entries_ += xdmf_entry(static_cast<std::size_t>(k));
+  entries_ += xdmf_entry(k, f.time, n, placed, own_index);
   try {
     write_xdmf();
   } catch (const OutputError&) {
-    entries_.resize(entries_before);
     // The frame is in frames.h5 but not in the index: it is not one of the complete frames the
     // message counts (the old frames.xdmf stays in place).
-    times_.pop_back();
-    counts_.pop_back();
-    placed_.pop_back();
-    own_index_.pop_back();
+    entries_.resize(entries_before);
     throw;
   }
+  ++frames_;
 }
 
 // One frame's entry of frames.xdmf, made once when the frame is written: the index is rewritten
 // whole after every frame (atomically), and formatting every entry again each time made the
 // output phase grow as frames squared (a 2,000-frame run of 200 particles spent 9.7 of its 12.1 s
 // there).
-std::string FrameWriter::xdmf_entry(std::size_t k) const {
-  const std::string g = "frames.h5:" + frame_name(static_cast<int>(k));
-  const std::size_t n = counts_[k];
+std::string FrameWriter::xdmf_entry(int k, double time, std::size_t n, const std::vector<std::uint8_t>& placed, bool own_index) const {
+  const std::string g = "frames.h5:" + frame_name(k);
   std::string x = fmt::format(
       "   <Grid Name=\"frame{0}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n    <Time Value=\"{1:.17g}\"/>\n"
       "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
       "     <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{2}\" NodesPerElement=\"1\"><DataItem Dimensions=\"{2}\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">{4}</DataItem></Topology>\n"
       "     <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"{2} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}/position</DataItem></Geometry>\n",
-      k, times_[k], n, g, own_index_[k] ? g + "/point_index" : std::string("frames.h5:/point_index"));
+      k, time, n, g, own_index ? g + "/point_index" : std::string("frames.h5:/point_index"));
   x += fmt::format("     <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\"><DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/velocity</DataItem></Attribute>\n", n, g);
   x += fmt::format("     <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Node\"><DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{1}/pressure</DataItem></Attribute>\n", n, g);
   for (const char* name : {"type", "free_surface"})
@@ -266,7 +258,7 @@ std::string FrameWriter::xdmf_entry(std::size_t k) const {
     const WallGeometry& wall = walls_[w];
     const std::size_t vertices = wall.vertices.size() / 3, faces = wall.faces.size() / static_cast<std::size_t>(wall.face_size);
     if (faces == 0 || (wall.face_size != 2 && wall.face_size != 3)) continue;
-    const std::string where = placed_[k][w] ? fmt::format("{}/wall_vertices/{:02d}", g, w) : fmt::format("frames.h5:/walls/{:02d}/vertices", w);
+    const std::string where = placed[w] ? fmt::format("{}/wall_vertices/{:02d}", g, w) : fmt::format("frames.h5:/walls/{:02d}/vertices", w);
     const std::string topology = wall.face_size == 3 ? "TopologyType=\"Triangle\"" : "TopologyType=\"Polyline\" NodesPerElement=\"2\"";
     // Wall names are letters, digits, '_' and '-', and not "particles" (scene/scene.cpp).
     x += fmt::format("    <Grid Name=\"{0}\" GridType=\"Uniform\">\n"

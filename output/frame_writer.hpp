@@ -49,22 +49,21 @@ class FrameWriter {
   // Throws OutputError when the frame cannot be written; frames.xdmf then still lists exactly
   // the complete frames, and every later write throws at once.
   void write(const Frame& frame);
-  int frames_written() const { return static_cast<int>(times_.size()); }
+  int frames_written() const { return frames_; }
 
  private:
   void write_frame(const Frame& frame);
   void write_header_data(int dimension, double l0, const std::vector<WallGeometry>& walls);
   void place_walls(long long group, const std::vector<double>& pose, std::vector<std::uint8_t>& placed);
-  std::string xdmf_entry(std::size_t k) const;
+  // placed: per wall, whether the frame holds its world-frame vertices; own_index: whether the
+  // frame holds its own point_index (a count other than the shared one's).
+  std::string xdmf_entry(int k, double time, std::size_t n, const std::vector<std::uint8_t>& placed, bool own_index) const;
   void write_xdmf() const;
   bool failed_ = false;
   std::string folder_;
   long long file_ = -1;  // hid_t
-  std::vector<double> times_;
-  std::vector<std::size_t> counts_;
+  int frames_ = 0;  // complete frames: in frames.h5 and listed in frames.xdmf
   std::vector<WallGeometry> walls_;                 // the header's, to place moving walls per frame
-  std::vector<std::vector<std::uint8_t>> placed_;  // per frame, per wall: world vertices written
-  std::vector<std::uint8_t> own_index_;             // per frame: its own point_index (another count)
   std::size_t shared_index_size_ = 0;              // length of /point_index, 0 until written
   std::string entries_;                            // frames.xdmf's frame entries, one per complete frame
 };
