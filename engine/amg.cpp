@@ -276,6 +276,43 @@ bool AmgPreconditioner::refresh(const SparseRows& fine) {
   return true;
 }
 
+bool AmgPreconditioner::remap(const SparseRows& fine, const std::vector<int>& old_row) {
+  const std::size_t m = static_cast<std::size_t>(fine.rows());
+  if (used_ <= 1 || old_row.size() != m) return build(fine);
+  Level& L0 = levels_[0];
+  CsrMatrix& P = L0.P;
+  const int old_rows = static_cast<int>(P.rows);
+  // The new rows' offsets, in the setup's idle scratch (the next build overwrites it).
+  std::vector<int>& start = first_pass_;
+  start.resize(m + 1);
+  start[0] = 0;
+  int last = -1;
+  for (std::size_t i = 0; i < m; ++i) {
+    const int o = old_row[i];
+    if (o >= old_rows || (o >= 0 && o <= last)) return build(fine);  // not the contract: start afresh
+    if (o >= 0) last = o;
+    start[i + 1] = start[i] + (o >= 0 ? P.start[static_cast<std::size_t>(o) + 1] - P.start[static_cast<std::size_t>(o)] : 0);
+  }
+  // In place, front to back: a kept row's new offset counts only kept rows before it, a subset of
+  // the old rows before it, so no row is overwritten before it is moved.
+  for (std::size_t i = 0; i < m; ++i) {
+    const int o = old_row[i];
+    if (o < 0 || start[i] == P.start[static_cast<std::size_t>(o)]) continue;  // absent, or already in place
+    const int from = P.start[static_cast<std::size_t>(o)], length = P.start[static_cast<std::size_t>(o) + 1] - from;
+    std::copy_n(P.col.begin() + from, length, P.col.begin() + start[i]);
+    std::copy_n(P.val.begin() + from, length, P.val.begin() + start[i]);
+  }
+  P.rows = m;
+  P.start.swap(start);
+  P.col.resize(static_cast<std::size_t>(P.start[m]));
+  P.val.resize(static_cast<std::size_t>(P.start[m]));
+  transpose(P, L0.R);
+  L0.A = {m, static_cast<std::size_t>(fine.cols()), fine.outerIndexPtr(), fine.innerIndexPtr(), fine.valuePtr()};
+  if (!setup_smoother(L0, static_cast<std::size_t>(std::max(1, thread_count())))) return false;
+  size_scratch();
+  return true;
+}
+
 // The diagonal, checked positive, and the l1 smoother's blocks and inverse diagonal.
 bool AmgPreconditioner::setup_smoother(Level& L, std::size_t threads) {
   const CsrView A = L.A;

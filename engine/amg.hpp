@@ -8,8 +8,8 @@
 // as the resolution grows, which is what a cost per particle-step independent of the particle
 // count needs.
 //
-// The hierarchy is rebuilt every step (the matrix changes as particles move; the setup costs a few
-// products, far less than the solve it saves). Smoother: l1 hybrid Gauss-Seidel (Baker, Falgout,
+// A hierarchy is built, then kept for a few steps while the particles move (refresh, remap: only the
+// fine level's smoother and row map are set up anew; ppe.cpp decides when to rebuild). Smoother: l1 hybrid Gauss-Seidel (Baker, Falgout,
 // Kolev & Yang 2011): Gauss-Seidel inside one contiguous block of rows per thread, Jacobi with the
 // l1 row sum added to the diagonal across blocks, forward before the coarse correction and backward
 // after it, so the V-cycle is symmetric (CG needs that) and convergent whatever the block split,
@@ -101,6 +101,14 @@ class AmgPreconditioner {
   // or nothing was built. Returns as build() does. The caller rebuilds when the iterations show
   // the hierarchy has drifted from the matrix (ppe.cpp).
   bool refresh(const SparseRows& A);
+  // The same reuse for a matrix whose unknowns are partly other particles (a step later, some
+  // particles joined or left the free surface): old_row[i] is row i's row in the last matrix, or
+  // -1 for an unknown that was none there. Level 0's prolongator keeps the rows of the unknowns that
+  // stay; an unknown that is new gets an empty row (the smoother alone treats its error, which lies
+  // next to the free surface's P = 0, where smoothing damps it); the coarse levels stay. The rows
+  // that stay must keep their order (old_row increasing where it is >= 0: both matrices number
+  // their unknowns in particle order). Builds anew when nothing was built or old_row does not fit.
+  bool remap(const SparseRows& A, const std::vector<int>& old_row);
   // z = M^-1 r: one symmetric V-cycle. z is resized. Returns r.z, summed in the cycle's last pass
   // (in a fixed block order: the same thread count gives the same bits).
   double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;

@@ -90,11 +90,12 @@ struct ModelOptions {
   // against Jacobi's 554, PPE 4.8x faster, engine/amg.hpp); incomplete LU for BiCGSTAB (with Jacobi, BiCGSTAB broke down on the ERP
   // matrix of the 2D tank at l0 = 0.01 m: 800 iterations, then NaN; with ILU it takes 12).
   Preconditioner preconditioner = Preconditioner::automatic;
-  // Steps an AMG hierarchy is kept while the unknowns stay the same particles (surface set and
-  // memory order unchanged): the steps between set up only the fine level's smoother for the new
-  // matrix (AmgPreconditioner::refresh). 1 rebuilds every step. A
-  // refreshed hierarchy that needs more than kAmgRebuildIterationRatio times the iterations of its
-  // full build is rebuilt at the next step (ppe.cpp).
+  // Steps an AMG hierarchy is kept (until the particles' memory order changes): the steps between
+  // set up only the fine level's smoother for the new matrix (AmgPreconditioner::refresh), and where
+  // particles joined or left the free surface also carry the fine rows over by particle
+  // (AmgPreconditioner::remap). 1 rebuilds every step. A kept hierarchy that needs more than
+  // kAmgRebuildIterationRatio times the iterations of its full build is rebuilt at the next step
+  // (ppe.cpp).
   int amg_reuse_steps = 10;
   double ppe_tolerance = 1e-8;   // relative residual |Ax - b| / |b|
   int ppe_max_iterations = 2000;

@@ -206,12 +206,26 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     bool fresh = false;
     auto prepare_amg = [&](const SpMat& S) -> const AmgPreconditioner* {
       Stopwatch setup;
-      const bool same_unknowns = !amg_stale_ && amg_particles_ == particle_of_;
-      fresh = !same_unknowns || amg_age_ + 1 >= o.amg_reuse_steps;
-      const bool ok = fresh ? amg_.build(S) : amg_.refresh(S);
-      amg_stale_ = !ok;
+      fresh = amg_stale_ || amg_age_ + 1 >= o.amg_reuse_steps;
+      bool ok;
       if (fresh) {
-        amg_particles_ = particle_of_;
+        ok = amg_.build(S);
+      } else if (amg_particles_ == particle_of_) {
+        ok = amg_.refresh(S);
+      } else {
+        // Some particles joined or left the free surface: the unknowns that stay keep their rows of
+        // the hierarchy. Both lists are in particle order, so one merge finds each one's old row.
+        amg_old_row_.resize(m);
+        std::size_t k = 0;
+        for (std::size_t r = 0; r < m; ++r) {
+          while (k < amg_particles_.size() && amg_particles_[k] < particle_of_[r]) ++k;
+          amg_old_row_[r] = k < amg_particles_.size() && amg_particles_[k] == particle_of_[r] ? static_cast<int>(k) : -1;
+        }
+        ok = amg_.remap(S, amg_old_row_);
+      }
+      amg_stale_ = !ok;
+      amg_particles_ = particle_of_;  // the rows of the hierarchy's fine level
+      if (fresh) {
         amg_age_ = 0;
       } else {
         ++amg_age_;

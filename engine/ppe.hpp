@@ -59,9 +59,11 @@ class PressureSolver {
   std::vector<int> particle_of_;
   std::vector<int> lengths_;  // row offsets of the compressed matrix, kept between steps
   AmgPreconditioner amg_;
-  // The unknowns (particle of each row) of the last full AMG build, the steps since, and that
-  // build's CG iterations: a refresh is valid only for the same unknowns.
+  // The unknowns (particle of each row) of the AMG hierarchy's fine level, the steps since its last
+  // full build, and that build's CG iterations. A step whose unknowns differ maps the rows that
+  // stay onto the hierarchy's (amg_old_row_: row -> the hierarchy's row, or -1).
   std::vector<int> amg_particles_;
+  std::vector<int> amg_old_row_;
   int amg_age_ = 0;
   int amg_build_iterations_ = 0;
   bool amg_stale_ = true;

@@ -286,6 +286,149 @@ TEST_CASE("An AMG refresh equals a build on the same matrix and still preconditi
 
 namespace {
 
+// The MPS stencil of mps_laplacian on an n-wide block whose column j holds height[j] particles: a
+// free surface with waves. The unknowns are numbered in particle order (particle id i n + j), as
+// the PPE numbers them; particles[row] is each row's id.
+struct Block {
+  SparseRows A;
+  std::vector<int> particles;
+};
+
+Block mps_block(const std::vector<int>& height) {
+  const int n = static_cast<int>(height.size());
+  const double re = 2.1;
+  Block block;
+  std::vector<int> row_of(static_cast<std::size_t>(n * (*std::max_element(height.begin(), height.end()) + 3)), -1);
+  auto inside = [&](int i, int j) { return j >= 0 && j < n && i >= 0 && i < height[static_cast<std::size_t>(j)]; };
+  for (int i = 0; static_cast<std::size_t>(i * n) < row_of.size(); ++i)
+    for (int j = 0; j < n; ++j)
+      if (inside(i, j)) {
+        row_of[static_cast<std::size_t>(i * n + j)] = static_cast<int>(block.particles.size());
+        block.particles.push_back(i * n + j);
+      }
+  std::vector<Eigen::Triplet<double>> t;
+  for (int row = 0; row < static_cast<int>(block.particles.size()); ++row) {
+    const int i = block.particles[static_cast<std::size_t>(row)] / n, j = block.particles[static_cast<std::size_t>(row)] % n;
+    double diag = 0.0;
+    for (int di = -2; di <= 2; ++di)
+      for (int dj = -2; dj <= 2; ++dj) {
+        const double r = std::hypot(di, dj);
+        if ((di == 0 && dj == 0) || r >= re) continue;
+        const int ii = i + di, jj = j + dj;
+        if (jj < 0 || jj >= n || ii < 0) continue;  // side and bottom walls (Neumann)
+        const double w = re / r - 1.0;
+        diag += w;
+        if (inside(ii, jj)) t.emplace_back(row, row_of[static_cast<std::size_t>(ii * n + jj)], -w);
+        // else: a surface particle at P = 0 (Dirichlet), diagonal only
+      }
+    t.emplace_back(row, row, diag);
+  }
+  const auto m = static_cast<Eigen::Index>(block.particles.size());
+  block.A = SparseRows(m, m);
+  block.A.setFromTriplets(t.begin(), t.end());
+  block.A.makeCompressed();
+  return block;
+}
+
+// Each row of `now` as a row of `before` (both in particle order), -1 where `now` has a new unknown.
+std::vector<int> old_rows(const Block& before, const Block& now) {
+  std::vector<int> old(now.particles.size(), -1);
+  for (std::size_t r = 0; r < now.particles.size(); ++r) {
+    const auto at = std::lower_bound(before.particles.begin(), before.particles.end(), now.particles[r]);
+    if (at != before.particles.end() && *at == now.particles[r]) old[r] = static_cast<int>(at - before.particles.begin());
+  }
+  return old;
+}
+
+}  // namespace
+
+// A step whose free surface moved: some particles joined the unknowns, some left. The remapped
+// hierarchy (the last build's, level 0's prolongator rows carried over by particle) must still be a
+// symmetric positive-definite V-cycle, or CG would fail, and must precondition as a kept hierarchy
+// does (ppe.cpp rebuilds beyond kAmgRebuildIterationRatio, 1.5, times the build's iterations).
+TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[amg]") {
+  const int n = 60;
+  std::vector<int> flat(n, 50), wave(n);
+  for (int j = 0; j < n; ++j) wave[static_cast<std::size_t>(j)] = 50 + static_cast<int>(std::lround(2.0 * std::sin(0.3 * j)));
+  const Block before = mps_block(flat), now = mps_block(wave);
+  const std::vector<int> old = old_rows(before, now);
+  const auto fresh_rows = std::count(old.begin(), old.end(), -1);
+  const auto kept = static_cast<std::size_t>(std::count_if(old.begin(), old.end(), [](int o) { return o >= 0; }));
+  REQUIRE(fresh_rows > 0);                      // particles joined the unknowns
+  REQUIRE(kept < before.particles.size());      // and others left them
+
+  SECTION("the same unknowns: a remap is a refresh, bit for bit") {
+    std::vector<int> identity(before.particles.size());
+    for (std::size_t r = 0; r < identity.size(); ++r) identity[r] = static_cast<int>(r);
+    AmgPreconditioner refreshed, remapped;
+    REQUIRE(refreshed.build(before.A));
+    REQUIRE(remapped.build(before.A));
+    REQUIRE(refreshed.refresh(before.A));
+    REQUIRE(remapped.remap(before.A, identity));
+    const Eigen::VectorXd r = random_vector(before.A.rows(), 5);
+    Eigen::VectorXd z1, z2;
+    refreshed.apply(r, z1);
+    remapped.apply(r, z2);
+    CHECK((z1 - z2).norm() == 0.0);
+  }
+  SECTION("new unknowns: still symmetric positive definite, and still a good preconditioner") {
+    AmgPreconditioner M, fresh;
+    REQUIRE(M.build(before.A));
+    const int levels = M.levels();
+    REQUIRE(levels >= 2);
+    REQUIRE(M.remap(now.A, old));
+    CHECK(M.levels() == levels);  // carried over, not rebuilt
+    const Eigen::VectorXd u = random_vector(now.A.rows(), 1), v = random_vector(now.A.rows(), 2);
+    Eigen::VectorXd Mu, Mv;
+    M.apply(u, Mu);
+    M.apply(v, Mv);
+    CHECK(std::abs(v.dot(Mu) - u.dot(Mv)) <= 1e-12 * std::abs(v.dot(Mu)) + 1e-14);
+    CHECK(u.dot(Mu) > 0.0);
+    CHECK(v.dot(Mv) > 0.0);
+    REQUIRE(fresh.build(now.A));
+    auto iterations = [&](const AmgPreconditioner& P) {
+      const Eigen::VectorXd b = now.A * random_vector(now.A.rows(), 7);
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(now.A.rows());
+      CgWorkspace work;
+      const CgSummary s = conjugate_gradient(now.A, b, x, 1e-8, 5000, &P, work);
+      REQUIRE(s.converged);
+      CHECK((b - now.A * x).norm() <= 1.01e-8 * b.norm());
+      return s.iterations;
+    };
+    const int n_fresh = iterations(fresh), n_remapped = iterations(M);
+    INFO("fresh " << n_fresh << ", remapped " << n_remapped << " iterations");
+    CHECK(n_remapped <= 1.5 * n_fresh);
+  }
+  SECTION("a map that breaks the contract builds afresh") {
+    std::vector<int> shuffled = old;
+    std::reverse(shuffled.begin(), shuffled.end());  // kept rows out of order
+    std::vector<int> too_far = old;
+    too_far.back() = static_cast<int>(before.particles.size());  // no such row
+    for (const std::vector<int>* bad : {&shuffled, &too_far}) {
+      AmgPreconditioner M, fresh;
+      REQUIRE(M.build(before.A));
+      REQUIRE(M.remap(now.A, *bad));
+      REQUIRE(fresh.build(now.A));
+      const Eigen::VectorXd r = random_vector(now.A.rows(), 5);
+      Eigen::VectorXd z1, z2;
+      M.apply(r, z1);
+      fresh.apply(r, z2);
+      CHECK((z1 - z2).norm() == 0.0);
+    }
+    AmgPreconditioner M, fresh;
+    REQUIRE(M.build(before.A));
+    REQUIRE(M.remap(now.A, std::vector<int>(3, 0)));  // a map of the wrong length
+    REQUIRE(fresh.build(now.A));
+    const Eigen::VectorXd r = random_vector(now.A.rows(), 5);
+    Eigen::VectorXd z1, z2;
+    M.apply(r, z1);
+    fresh.apply(r, z2);
+    CHECK((z1 - z2).norm() == 0.0);
+  }
+}
+
+namespace {
+
 // A prolongator of the shape the build makes: each fine row of an n x n grid carries its 2 x 2
 // aggregate with weight 1 - omega-ish and, for some rows, a neighbouring aggregate with a small
 // weight (the smoothing's reach), values drawn at random so that no two entries are alike.
