@@ -409,6 +409,15 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       completed = false;
     }
   }
+  // Every complete frame into frames.xdmf (the writer spaces its rewrites out), after a failed
+  // frame too: the frames before it are complete. The first failure stays the reason given.
+  try {
+    ScopedTimer t(output_seconds);
+    frames.finish();
+  } catch (const OutputError& e) {
+    if (stop_reason.empty()) stop_reason = e.what();
+    completed = false;
+  }
   const double wall_time = wall.seconds();
   if (!flags.quiet && tty) std::fprintf(stderr, "\n");
 

@@ -74,7 +74,7 @@ hid_t open_for_reading(const std::string& h5_path) {
 
 }  // namespace
 
-FrameWriter::FrameWriter(const std::string& folder) : folder_(folder) {
+FrameWriter::FrameWriter(const std::string& folder, double index_spacing) : folder_(folder), index_spacing_(index_spacing) {
   // After a failed write HDF5 1.10 cannot close the file cleanly, and its exit handler then
   // crashed the process closing it again (found with a file-size limit standing in for a full
   // disk): the handler is not installed (this must come before any other HDF5 call; the writer
@@ -91,7 +91,36 @@ FrameWriter::FrameWriter(const std::string& folder) : folder_(folder) {
 }
 
 FrameWriter::~FrameWriter() {
+  try {
+    finish();
+  } catch (const OutputError&) {
+    // A destructor cannot report it; a caller that needs to know calls finish() itself.
+  }
   if (file_ >= 0) H5Fclose(file_);
+}
+
+void FrameWriter::finish() {
+  if (listed_ < frames_ && !index_failed_) update_index();
+}
+
+void FrameWriter::update_index() {
+  Stopwatch watch;
+  try {
+    write_xdmf();
+  } catch (const OutputError& e) {
+    index_failed_ = true;
+    // The frames after the last index are in frames.h5 but listed nowhere: they are not complete
+    // frames for the caller's count.
+    entries_.resize(listed_bytes_);
+    frames_ = listed_;
+    throw OutputError(fmt::format("{}/frames.xdmf: {} (is the disk full, or a file-size limit reached?); it lists the {} frames before",
+                                  folder_, e.what(), listed_));
+  }
+  listed_ = frames_;
+  listed_bytes_ = entries_.size();
+  ++rewrites_;
+  last_rewrite_seconds_ = watch.seconds();
+  since_rewrite_.restart();
 }
 
 void FrameWriter::write_header(int dimension, double l0, const std::vector<WallGeometry>& walls) {
@@ -133,14 +162,16 @@ void FrameWriter::write(const Frame& f) {
   if (!f.wall_pose.empty() && f.wall_pose.size() != 12 * walls_.size())
     throw OutputError(fmt::format("{}/frames.h5: frame {}: its wall_pose holds {} values, not 12 for each of the header's {} walls",
                                   folder_, frames_written(), f.wall_pose.size(), walls_.size()));
+  if (index_failed_) throw OutputError(fmt::format("{}/frames.xdmf: an earlier index could not be written", folder_));
   try {
     write_frame(f);
   } catch (const OutputError& e) {
     failed_ = true;
     throw OutputError(fmt::format("{}/frames.h5: frame {} at t = {:.6g} s: {} (is the disk full, or a file-size limit reached?); "
-                                  "frames.xdmf lists the {} complete frames",
+                                  "the {} frames before it are complete",
                                   folder_, frames_written(), f.time, e.what(), frames_written()));
   }
+  if (since_rewrite_.seconds() >= index_spacing_ * last_rewrite_seconds_) update_index();
 }
 
 // ParaView cannot apply a pose to a mesh from the XDMF index, so a wall away from its rest pose is
@@ -224,23 +255,13 @@ void FrameWriter::write_frame(const Frame& f) {
     throw;
   }
   if (H5Gclose(g) < 0 || H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw OutputError("cannot flush the file");
-  const std::size_t entries_before = entries_.size();
   entries_ += xdmf_entry(k, f.time, n, placed, own_index);
-  try {
-    write_xdmf();
-  } catch (const OutputError&) {
-    // The frame is in frames.h5 but not in the index: it is not one of the complete frames the
-    // message counts (the old frames.xdmf stays in place).
-    entries_.resize(entries_before);
-    throw;
-  }
   ++frames_;
 }
 
 // One frame's entry of frames.xdmf, made once when the frame is written: the index is rewritten
-// whole after every frame (atomically), and formatting every entry again each time made the
-// output phase grow as frames squared (a 2,000-frame run of 200 particles spent 9.7 of its 12.1 s
-// there).
+// whole (atomically), and formatting every entry again each time made the output phase grow as
+// frames squared (a 2,000-frame run of 200 particles spent 9.7 of its 12.1 s there).
 std::string FrameWriter::xdmf_entry(int k, double time, std::size_t n, const std::vector<std::uint8_t>& placed, bool own_index) const {
   const std::string g = "frames.h5:" + frame_name(k);
   std::string x = fmt::format(

@@ -4,7 +4,8 @@
 //                free_surface (N)}, attribute time (s); /point_index (0..N-1, the particles' vertex
 //                cells for frames.xdmf; a frame of another count has its own); the file is flushed after every frame, so a
 //                run stopped at any moment leaves every finished frame readable;
-//   frames.xdmf  a ParaView time series over frames.h5, rewritten (atomically) after every frame:
+//   frames.xdmf  a ParaView time series over frames.h5, rewritten (atomically) as frames come
+//                (spaced so that rewriting costs at most a few % of the run; see kIndexRewriteSpacing):
 //                per frame a collection of the particles (Polyvertex) and every wall (Triangle,
 //                or Polyline in 2D) where it stands at that frame;
 //                /walls/NN/{vertices (V x 3, body frame), faces (F x 3 triangles or F x 2 segments)},
@@ -13,6 +14,8 @@
 //                a frame whose wall is away from its rest pose also holds that wall's vertices in
 //                the world frame, /frames/NNNNNN/wall_vertices/NN (V x 3), for frames.xdmf;
 //   probes.csv   time,NAME1,NAME2,... one row per probe sample, flushed per row.
+#include "core/timer.hpp"
+
 #include <cstdint>
 #include <fstream>
 #include <string>
@@ -38,18 +41,33 @@ struct WallGeometry {
   std::vector<int> faces;        // F x face_size
 };
 
+// frames.xdmf is rewritten whole (atomically: a reader never sees half an index), so rewriting it
+// after every frame made the writing grow as frames squared (3.5 GB over a 2,000-frame run). A
+// frame that arrives sooner after the last rewrite than this many times that rewrite's duration
+// waits for a later one: rewrites then take at most about 1/20 of the writer's wall time, and the
+// index trails the frames by about 20 rewrite durations (milliseconds, up to a second for an index
+// of 10,000 frames). finish() lists every frame.
+inline constexpr double kIndexRewriteSpacing = 20.0;
+
 class FrameWriter {
  public:
-  explicit FrameWriter(const std::string& folder);  // creates frames.h5 (truncates)
+  // Creates frames.h5 (truncates). index_spacing: kIndexRewriteSpacing; 0 rewrites frames.xdmf
+  // after every frame (tests).
+  explicit FrameWriter(const std::string& folder, double index_spacing = kIndexRewriteSpacing);
   ~FrameWriter();
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
   // Once, before the first frame: the run's dimension, spacing and wall geometry.
   void write_header(int dimension, double l0, const std::vector<WallGeometry>& walls);
-  // Throws OutputError when the frame cannot be written; frames.xdmf then still lists exactly
-  // the complete frames, and every later write throws at once.
+  // Throws OutputError when the frame cannot be written; the frames before it stay complete (in
+  // frames.h5, and in frames.xdmf after finish), and every later write throws at once.
   void write(const Frame& frame);
+  // Lists every complete frame in frames.xdmf: once the last frame is written (a stopped run's
+  // included). Throws OutputError when the index cannot be written (the last one stays). The
+  // destructor does the same, silently, for a run that unwinds past its caller.
+  void finish();
   int frames_written() const { return frames_; }
+  int index_rewrites() const { return rewrites_; }  // how often frames.xdmf was written (tests)
 
  private:
   void write_frame(const Frame& frame);
@@ -59,10 +77,18 @@ class FrameWriter {
   // frame holds its own point_index (a count other than the shared one's).
   std::string xdmf_entry(int k, double time, std::size_t n, const std::vector<std::uint8_t>& placed, bool own_index) const;
   void write_xdmf() const;
-  bool failed_ = false;
+  void update_index();  // frames.xdmf with every complete frame (throws OutputError)
+  bool failed_ = false;        // frames.h5 could not take a frame
+  bool index_failed_ = false;  // frames.xdmf could not be replaced
   std::string folder_;
   long long file_ = -1;  // hid_t
-  int frames_ = 0;  // complete frames: in frames.h5 and listed in frames.xdmf
+  int frames_ = 0;  // complete frames: in frames.h5 (and in frames.xdmf, once finished)
+  int listed_ = 0;  // frames in frames.xdmf as it is on disk
+  std::size_t listed_bytes_ = 0;  // the length of entries_ that frames.xdmf holds
+  int rewrites_ = 0;
+  double index_spacing_;
+  double last_rewrite_seconds_ = 0.0;  // s, what the last rewrite took
+  Stopwatch since_rewrite_;
   std::vector<WallGeometry> walls_;                 // the header's, to place moving walls per frame
   std::size_t shared_index_size_ = 0;              // length of /point_index, 0 until written
   std::string entries_;                            // frames.xdmf's frame entries, one per complete frame

@@ -1,5 +1,6 @@
 // One HDF5 frame (output/frame_writer.hpp: position, velocity, pressure, type, free_surface, and the
-// XDMF index rewritten after it) of the 3D water block, into a temporary run folder.
+// XDMF index rewritten after it, as it is when frames come slowly: index spacing 0) of the 3D water
+// block, into a temporary run folder.
 #include "bench_main.hpp"
 #include "bench_support.hpp"
 #include "output/frame_writer.hpp"
@@ -36,7 +37,7 @@ void frame_write(benchmark::State& state, std::size_t particles) {
   std::unique_ptr<output::FrameWriter> writer;
   auto fresh_writer = [&] {
     writer.reset();
-    writer = std::make_unique<output::FrameWriter>(folder.string());
+    writer = std::make_unique<output::FrameWriter>(folder.string(), 0.0);
     writer->write_header(3, b.model.l0, {});
   };
   fresh_writer();

@@ -157,4 +157,29 @@ printf '[[probes]]\nname = "in_floor"\nkind = "pressure"\nposition = [0.3, -0.00
 assert all(abs(float(r["in_floor"]) - float(r["bottom_centre"])) < 0.05 * float(r["bottom_centre"]) for r in rows), rows[:2]' \
   "$work/shallow/probes.csv" || { echo "FAIL: a probe l0/8 inside the floor did not read the floor pressure"; exit 1; }
 echo "ok   a probe a spacing below the floor is refused; one l0/8 inside it reads the floor"
+# A run stopped by a signal (Ctrl-C) ends with every frame it wrote in frames.xdmf: the index's
+# rewrites are spaced out while frames come fast (output/frame_writer.hpp), and the writer's
+# finish lists the rest. 200 particles and a frame a millisecond: thousands of frames a minute.
+"$slosh" run "$root/scenarios/sloshing-surge-2d.toml" --out "$work/stopped" -q --set simulation.l0=0.02 \
+  --set simulation.end_time=60 --set output.frame_interval=0.001 2> "$work/stopped.err" &
+pid=$!
+for _ in $(seq 100); do  # until some hundreds of frames are out (at most 10 s)
+  [ -s "$work/stopped/frames.xdmf" ] && [ "$(grep -c '<Time ' "$work/stopped/frames.xdmf")" -ge 300 ] && break
+  sleep 0.1
+done
+kill -INT "$pid"
+set +e
+wait "$pid"; rc=$?
+set -e
+[ "$rc" -eq 3 ] || { echo "FAIL: a run stopped by SIGINT gave exit $rc: $(head -3 "$work/stopped.err")"; exit 1; }
+/usr/bin/python3 - "$work/stopped" <<'PY' || { echo "FAIL: the stopped run's index does not list its frames"; exit 1; }
+import h5py, json, sys, xml.etree.ElementTree as ET
+s = json.load(open(sys.argv[1] + "/summary.json"))
+times = [float(t.get("Value")) for t in ET.parse(sys.argv[1] + "/frames.xdmf").findall(".//Time")]
+with h5py.File(sys.argv[1] + "/frames.h5", "r") as f:
+    stored = [float(f["frames"][k].attrs["time"]) for k in sorted(f["frames"])]
+assert s["completed"] is False and s["frames"] == len(stored) == len(times), (s["frames"], len(stored), len(times))
+assert times == stored, "the index's times are not the stored frames'"
+print(f"ok   a run stopped by SIGINT at {stored[-1]:.3f} s lists all {len(times)} of its frames in frames.xdmf")
+PY
 echo "ok   run folder contract"

@@ -170,6 +170,62 @@ TEST_CASE("a camera preset the scene cannot use is refused as the scene is read"
   CHECK(*render::read_scene_render(ok).settings.preset == "side");
 }
 
+namespace {
+// The frames frames.xdmf lists now, by their times.
+std::vector<double> listed_times(const std::string& dir) {
+  std::ifstream in(dir + "/frames.xdmf");
+  const std::string xdmf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<double> times;
+  const std::string tag = "<Time Value=\"";
+  for (std::size_t at = xdmf.find(tag); at != std::string::npos; at = xdmf.find(tag, at + 1))
+    times.push_back(std::stod(xdmf.substr(at + tag.size())));
+  return times;
+}
+}  // namespace
+
+// frames.xdmf is rewritten whole, so its rewrites are spaced out (output::kIndexRewriteSpacing):
+// between them it lists the frames up to its last rewrite, never a frame that is not complete, and
+// finish() or the writer's end lists them all.
+TEST_CASE("frames.xdmf trails the frames between its rewrites and lists them all at the end", "[output]") {
+  const std::vector<double> all = {0.0, 0.1, 0.2, 0.3, 0.4};
+  SECTION("rewritten after every frame with a spacing of 0") {
+    const std::string dir = test::temp_dir() + "/xdmf-every";
+    std::filesystem::create_directories(dir);
+    output::FrameWriter w(dir, 0.0);
+    w.write_header(3, 0.02, {});
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      w.write(small_frame(all[k], 3));
+      CHECK(listed_times(dir) == std::vector<double>(all.begin(), all.begin() + static_cast<long>(k) + 1));
+    }
+    CHECK(w.index_rewrites() == 5);
+  }
+  SECTION("spaced out: the first frame, then all of them once finished") {
+    const std::string dir = test::temp_dir() + "/xdmf-spaced";
+    std::filesystem::create_directories(dir);
+    output::FrameWriter w(dir, 1e12);  // no rewrite is due again within this test
+    w.write_header(3, 0.02, {});
+    for (double t : all) w.write(small_frame(t, 3));
+    CHECK(w.frames_written() == 5);
+    CHECK(listed_times(dir) == std::vector<double>{0.0});
+    CHECK(w.index_rewrites() == 1);
+    w.finish();
+    CHECK(listed_times(dir) == all);
+    w.finish();  // nothing new: not written again
+    CHECK(w.index_rewrites() == 2);
+  }
+  SECTION("a writer that ends without finish (a run unwinding) lists them all") {
+    const std::string dir = test::temp_dir() + "/xdmf-unwound";
+    std::filesystem::create_directories(dir);
+    {
+      output::FrameWriter w(dir, 1e12);
+      w.write_header(3, 0.02, {});
+      for (double t : all) w.write(small_frame(t, 3));
+    }
+    CHECK(listed_times(dir) == all);
+    CHECK(output::read_frame_index(dir + "/frames.h5").times == all);
+  }
+}
+
 TEST_CASE("frames.xdmf gives each frame vertex cells of its own count and its walls where they stood", "[render][output]") {
   test::SyntheticRun run;
   // A particle lost between the frames: the second frame needs an index of its own count.
