@@ -2,10 +2,16 @@
 // The one parallel seam (STYLE.md, point 8). Loops are in gather form: iteration i writes only i.
 // Reductions combine the partials of fixed blocks in block order, whichever thread ran each block,
 // so a run with a fixed thread count is bit-for-bit repeatable.
+#include <linux/futex.h>
 #include <omp.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <climits>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <cstddef>
 
@@ -101,19 +107,77 @@ void parallel_dealt_blocks(std::size_t n, std::size_t blocks, F&& body) {
 //
 // A Team of size 1 runs everything on the calling thread and never waits: the same code serves a
 // solve too small for a second thread.
+//
+// The team's barrier (TeamBarrier) spins briefly before it sleeps, where OpenMP's with passive
+// waiting sleeps at once: a CG iteration meets about 17 barriers, and waking a sleeping vCPU of
+// this VM costs more than the wait (35,000 sleeps in 150 steps of the 2.5 mm tank, about 10 % of
+// the step). A fixed spin is what OpenMP's active waiting does, and it lost 10-15 % with a busy
+// core beside the run (docs/validation.md, session 19); so each thread adapts its spin: doubled
+// after a wait the spin covered, halved after one it did not, between kBarrierSpinLeast and
+// kBarrierSpinMost pauses. With the other core busy the waits are long, the spin shrinks to a few
+// pauses and the barrier sleeps as OpenMP's does.
+struct TeamBarrier {
+  alignas(64) std::atomic<unsigned> arrived{0};
+  alignas(64) std::atomic<unsigned> generation{0};  // the futex word: a new value releases the team
+  std::atomic<int> sleepers{0};
+};
+// Pause instructions, about 18 ns each on this machine's EPYC (2,048: 38 us). Measured on the
+// 2.5 mm tank's PPE solve: 2,048, 16,384 and 131,072 as a fixed spin ran equally fast, so the
+// waits a spin can cover are shorter than 40 us; 32 at least, so that a shrunken spin can still
+// catch a short wait and grow again.
+inline constexpr int kBarrierSpinMost = 2048;
+inline constexpr int kBarrierSpinLeast = 32;
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 class Team {
  public:
   // partials: two arrays of kMaxBlocks shared by the team (a reduction writes one while a slow
   // thread may still be reading the other, from the reduction before).
-  Team(std::size_t id, std::size_t size, std::array<std::array<double, kMaxBlocks>, 2>* partials)
-      : id_(id), size_(size), partials_(partials) {}
+  // barrier: shared by the team; may be null for a team of one.
+  Team(std::size_t id, std::size_t size, std::array<std::array<double, kMaxBlocks>, 2>* partials,
+       TeamBarrier* barrier = nullptr)
+      : id_(id), size_(size), partials_(partials), barrier_(barrier) {
+    assert(size_ <= 1 || barrier_ != nullptr);
+  }
   std::size_t id() const { return id_; }
   std::size_t size() const { return size_; }
   bool lead() const { return id_ == 0; }
+  // Every thread of the team waits here until all have arrived; what each wrote before is then
+  // visible to all (the last to arrive publishes the new generation with release, the others
+  // read it with acquire).
   void sync() const {
-    if (size_ > 1) {
-#pragma omp barrier
+    if (size_ <= 1) return;
+    TeamBarrier& b = *barrier_;
+    const unsigned generation = b.generation.load(std::memory_order_acquire);
+    if (b.arrived.fetch_add(1, std::memory_order_acq_rel) + 1 == size_) {
+      b.arrived.store(0, std::memory_order_relaxed);  // before the release below: no thread is past it yet
+      b.generation.store(generation + 1, std::memory_order_seq_cst);
+      if (b.sleepers.load(std::memory_order_seq_cst) > 0)
+        syscall(SYS_futex, reinterpret_cast<unsigned*>(&b.generation), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr, nullptr, 0);
+      return;
     }
+    static thread_local int budget = kBarrierSpinMost;  // this thread's spin, kept from solve to solve
+    for (int s = budget; s > 0; --s) {
+      if (b.generation.load(std::memory_order_acquire) != generation) {
+        budget = std::min(kBarrierSpinMost, 2 * budget);
+        return;
+      }
+      cpu_relax();
+    }
+    budget = std::max(kBarrierSpinLeast, budget / 2);
+    // Sleep on the futex. sleepers is raised before generation is read again, and the releaser
+    // stores generation before it reads sleepers (both sequentially consistent), so either the
+    // releaser sees a sleeper and wakes it, or the sleeper sees the new generation; FUTEX_WAIT
+    // itself returns at once if the word has changed.
+    b.sleepers.fetch_add(1, std::memory_order_seq_cst);
+    while (b.generation.load(std::memory_order_seq_cst) == generation)
+      syscall(SYS_futex, reinterpret_cast<unsigned*>(&b.generation), FUTEX_WAIT_PRIVATE, generation, nullptr, nullptr, 0);
+    b.sleepers.fetch_sub(1, std::memory_order_relaxed);  // read late, it costs only a needless wake
   }
 
   // body(i) for i in [0, n), gather form, contiguous shares; serial on the lead below min_parallel.
@@ -164,6 +228,7 @@ class Team {
  private:
   std::size_t id_, size_;
   std::array<std::array<double, kMaxBlocks>, 2>* partials_;
+  TeamBarrier* barrier_;
   int turn_ = 0;  // which of the two arrays the next reduction writes (the same on every thread)
 };
 
@@ -177,9 +242,10 @@ void with_team(std::size_t threads, F&& body) {
     body(team);
     return;
   }
+  TeamBarrier barrier;
 #pragma omp parallel num_threads(static_cast<int>(threads))
   {
-    Team team(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()), &partials);
+    Team team(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()), &partials, &barrier);
     body(team);
   }
 }

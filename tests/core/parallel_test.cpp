@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <random>
 #include <cmath>
 #include <cstdint>
@@ -150,5 +151,34 @@ TEST_CASE("permute_in_place gives the same field as a gather through a copy", "[
     std::vector<std::uint8_t> done;
     slosh::permute_in_place(field, order, done);
     REQUIRE(field == expected);
+  }
+}
+
+TEST_CASE("A team's barrier lets no thread past before all arrive, spinning or asleep", "[parallel]") {
+  // Team::sync is the project's own barrier (a short adaptive spin, then a futex). Each round every
+  // thread adds to a shared counter, meets the barrier, and reads the counter: it must hold every
+  // thread's additions of that round and no later one's, which a thread let through early or a
+  // missed wake-up (a hang) would break. With more threads than this machine's two cores, most
+  // waits outlast the spin and go through the futex; with two, most are caught by the spin.
+  constexpr int kRounds = 20'000;
+  for (int threads : {2, 3, 5}) {
+    INFO("threads " << threads);
+    Threads scope(threads);
+    std::atomic<long long> count{0};
+    std::atomic<int> wrong{0};
+    std::size_t members = 0;
+    slosh::with_team(static_cast<std::size_t>(threads), [&](slosh::Team& team) {
+      if (team.lead()) members = team.size();
+      const long long size = static_cast<long long>(team.size());
+      for (int k = 0; k < kRounds; ++k) {
+        count.fetch_add(1, std::memory_order_relaxed);
+        team.sync();
+        if (count.load(std::memory_order_relaxed) != size * (k + 1)) wrong.fetch_add(1);
+        team.sync();  // nobody adds for the next round before every thread has read this one
+      }
+    });
+    REQUIRE(members == static_cast<std::size_t>(threads));
+    CHECK(wrong.load() == 0);
+    CHECK(count.load() == static_cast<long long>(threads) * kRounds);
   }
 }
