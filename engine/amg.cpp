@@ -97,6 +97,7 @@ void transpose(const CsrMatrix& M, CsrMatrix& T) {
 }  // namespace
 
 bool AmgPreconditioner::build(const SparseRows& fine) {
+  ++builds_;
   const std::size_t threads = static_cast<std::size_t>(std::max(1, thread_count()));
   used_ = 0;
   // Level views point into other levels' storage: the vector must never reallocate.

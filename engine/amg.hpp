@@ -107,8 +107,13 @@ class AmgPreconditioner {
   // stay; an unknown that is new gets an empty row (the smoother alone treats its error, which lies
   // next to the free surface's P = 0, where smoothing damps it); the coarse levels stay. The rows
   // that stay must keep their order (old_row increasing where it is >= 0: both matrices number
-  // their unknowns in particle order). Builds anew when nothing was built or old_row does not fit.
+  // their unknowns in particle order; a negative entry is a new unknown). Builds anew when the last
+  // hierarchy has one level (its direct solve is of the old matrix) or old_row does not fit.
   bool remap(const SparseRows& A, const std::vector<int>& old_row);
+  // Full builds so far (build() itself, or refresh/remap falling back to it).
+  std::size_t builds() const { return builds_; }
+  // Level `level`'s prolongator (rows: that level's unknowns), for tests.
+  const CsrMatrix& prolongator(int level) const { return levels_[static_cast<std::size_t>(level)].P; }
   // z = M^-1 r: one symmetric V-cycle. z is resized. Returns r.z, summed in the cycle's last pass
   // (in a fixed block order: the same thread count gives the same bits).
   double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
@@ -141,6 +146,7 @@ class AmgPreconditioner {
   AmgOptions options_;
   std::vector<Level> levels_;  // the first used_ are this build's
   std::size_t used_ = 0;
+  std::size_t builds_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
   // Setup scratch, kept between builds.
   std::vector<int> aggregate_, first_pass_, strong_start_, strong_;

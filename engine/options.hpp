@@ -86,9 +86,11 @@ struct ModelOptions {
   Laplacian ppe_laplacian = Laplacian::standard;
   Laplacian viscous_laplacian = Laplacian::standard;
   PpeSolver solver = PpeSolver::automatic;
-  // automatic: smoothed-aggregation AMG for CG (2D tank, 38,400 unknowns: 11 iterations per step
-  // against Jacobi's 554, PPE 4.8x faster, engine/amg.hpp); incomplete LU for BiCGSTAB (with Jacobi, BiCGSTAB broke down on the ERP
-  // matrix of the 2D tank at l0 = 0.01 m: 800 iterations, then NaN; with ILU it takes 12).
+  // automatic: smoothed-aggregation AMG for both solvers (CG, 2D tank, 38,400 unknowns: 11
+  // iterations per step against Jacobi's 554, PPE 4.8x faster, engine/amg.hpp; BiCGSTAB on the
+  // V-cycle of the matrix's symmetric part: docs/validation.md, "ERP's solve with AMG"). A failed
+  // solve is retried with incomplete Cholesky (CG) or incomplete LU (BiCGSTAB; with Jacobi it broke
+  // down on the ERP matrix of the 2D tank at l0 = 0.01 m: 800 iterations, then NaN).
   Preconditioner preconditioner = Preconditioner::automatic;
   // Steps an AMG hierarchy is kept (until the particles' memory order changes): the steps between
   // set up only the fine level's smoother for the new matrix (AmgPreconditioner::refresh), and where

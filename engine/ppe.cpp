@@ -200,13 +200,15 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
     if (pre == Preconditioner::automatic) pre = Preconditioner::amg;
     guess_ = x_;
     const Eigen::VectorXd& guess = guess_;
-    // The hierarchy for this step's matrix S (A itself for CG): a full build for new unknowns or
-    // after amg_reuse_steps, else the last build's with a new fine smoother. nullptr: S could not
-    // be handled (the solve then runs unpreconditioned and is retried below if it fails).
+    // The hierarchy for this step's matrix S (A itself for CG): a full build after amg_reuse_steps
+    // or a failure, else the last one's with a new fine smoother (refresh), its fine rows carried
+    // over by particle where the unknowns changed (remap). nullptr: S could not be handled (the
+    // solve then runs unpreconditioned and is retried below if it fails).
     bool fresh = false;
     auto prepare_amg = [&](const SpMat& S) -> const AmgPreconditioner* {
       Stopwatch setup;
       fresh = amg_stale_ || amg_age_ + 1 >= o.amg_reuse_steps;
+      const std::size_t builds_before = amg_.builds();
       bool ok;
       if (fresh) {
         ok = amg_.build(S);
@@ -224,6 +226,9 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
         ok = amg_.remap(S, amg_old_row_);
       }
       amg_stale_ = !ok;
+      // refresh and remap build anew when they cannot reuse (one level, a map out of order): that
+      // is a fresh hierarchy, whose iterations the next steps are judged against.
+      fresh = amg_.builds() != builds_before;
       amg_particles_ = particle_of_;  // the rows of the hierarchy's fine level
       if (fresh) {
         amg_age_ = 0;

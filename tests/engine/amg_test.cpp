@@ -376,8 +376,27 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
     REQUIRE(M.build(before.A));
     const int levels = M.levels();
     REQUIRE(levels >= 2);
+    const CsrMatrix P = M.prolongator(0);  // the build's, before the remap moves its rows
     REQUIRE(M.remap(now.A, old));
     CHECK(M.levels() == levels);  // carried over, not rebuilt
+    CHECK(M.builds() == 1);
+    // Each unknown that stayed has its row of the build's prolongator, a new one an empty row.
+    const CsrMatrix& Q = M.prolongator(0);
+    REQUIRE(Q.rows == now.particles.size());
+    CHECK(Q.cols == P.cols);
+    for (std::size_t i = 0; i < Q.rows; ++i) {
+      const int length = Q.start[i + 1] - Q.start[i];
+      if (old[i] < 0) {
+        CHECK(length == 0);
+        continue;
+      }
+      const std::size_t o = static_cast<std::size_t>(old[i]);
+      REQUIRE(length == P.start[o + 1] - P.start[o]);
+      for (int k = 0; k < length; ++k) {
+        CHECK(Q.col[static_cast<std::size_t>(Q.start[i] + k)] == P.col[static_cast<std::size_t>(P.start[o] + k)]);
+        CHECK(Q.val[static_cast<std::size_t>(Q.start[i] + k)] == P.val[static_cast<std::size_t>(P.start[o] + k)]);
+      }
+    }
     const Eigen::VectorXd u = random_vector(now.A.rows(), 1), v = random_vector(now.A.rows(), 2);
     Eigen::VectorXd Mu, Mv;
     M.apply(u, Mu);
@@ -408,6 +427,7 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
       AmgPreconditioner M, fresh;
       REQUIRE(M.build(before.A));
       REQUIRE(M.remap(now.A, *bad));
+      CHECK(M.builds() == 2);  // the remap fell back to a build
       REQUIRE(fresh.build(now.A));
       const Eigen::VectorXd r = random_vector(now.A.rows(), 5);
       Eigen::VectorXd z1, z2;
