@@ -410,12 +410,12 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     }
   }
   // Every complete frame into frames.xdmf (the writer spaces its rewrites out), after a failed
-  // frame too: the frames before it are complete. The first failure stays the reason given.
+  // frame too: the frames before it are complete. A failure here is added to the first one.
   try {
     ScopedTimer t(output_seconds);
     frames.finish();
   } catch (const OutputError& e) {
-    if (stop_reason.empty()) stop_reason = e.what();
+    stop_reason = stop_reason.empty() ? std::string(e.what()) : stop_reason + "; then " + e.what();
     completed = false;
   }
   const double wall_time = wall.seconds();

@@ -93,10 +93,14 @@ FrameWriter::FrameWriter(const std::string& folder, double index_spacing) : fold
 FrameWriter::~FrameWriter() {
   try {
     finish();
-  } catch (const OutputError&) {
+  } catch (...) {
     // A destructor cannot report it; a caller that needs to know calls finish() itself.
   }
-  if (file_ >= 0) H5Fclose(file_);
+  // After a failed write the file is not closed: closing flushes a superblock whose end of file
+  // counts the space the failed write reserved, and HDF5 then refused the whole file as truncated
+  // (a full disk left frames.h5 unreadable). Unclosed, it stays as its last flush left it: every
+  // complete frame readable. The handle is the process's to drop (H5dont_atexit above).
+  if (file_ >= 0 && !failed_) H5Fclose(file_);
 }
 
 void FrameWriter::finish() {
@@ -108,18 +112,17 @@ void FrameWriter::update_index() {
   try {
     write_xdmf();
   } catch (const OutputError& e) {
+    // The frames stay complete (they are in frames.h5, flushed); the index on disk is the last
+    // one written, and no further rewrite is tried.
     index_failed_ = true;
-    // The frames after the last index are in frames.h5 but listed nowhere: they are not complete
-    // frames for the caller's count.
-    entries_.resize(listed_bytes_);
-    frames_ = listed_;
-    throw OutputError(fmt::format("{}/frames.xdmf: {} (is the disk full, or a file-size limit reached?); it lists the {} frames before",
-                                  folder_, e.what(), listed_));
+    throw OutputError(fmt::format("{}/frames.xdmf could not be written ({}; is the disk full, or a file-size limit reached?): it "
+                                  "lists the first {} of the {} complete frames, all of which are in frames.h5",
+                                  folder_, e.what(), listed_, frames_));
   }
   listed_ = frames_;
-  listed_bytes_ = entries_.size();
   ++rewrites_;
-  last_rewrite_seconds_ = watch.seconds();
+  // At least 1 ns: a clock that read 0 would make every later frame due.
+  last_rewrite_seconds_ = std::max(watch.seconds(), 1e-9);
   since_rewrite_.restart();
 }
 

@@ -45,8 +45,8 @@ struct WallGeometry {
 // after every frame made the writing grow as frames squared (3.5 GB over a 2,000-frame run). A
 // frame that arrives sooner after the last rewrite than this many times that rewrite's duration
 // waits for a later one: rewrites then take at most about 1/20 of the writer's wall time, and the
-// index trails the frames by about 20 rewrite durations (milliseconds, up to a second for an index
-// of 10,000 frames). finish() lists every frame.
+// index trails the frames by at most about 20 rewrite durations (milliseconds; up to a second for
+// an index of 10,000 frames) plus the wall time to the next frame. finish() lists every frame.
 inline constexpr double kIndexRewriteSpacing = 20.0;
 
 class FrameWriter {
@@ -59,14 +59,16 @@ class FrameWriter {
   FrameWriter& operator=(const FrameWriter&) = delete;
   // Once, before the first frame: the run's dimension, spacing and wall geometry.
   void write_header(int dimension, double l0, const std::vector<WallGeometry>& walls);
-  // Throws OutputError when the frame cannot be written; the frames before it stay complete (in
-  // frames.h5, and in frames.xdmf after finish), and every later write throws at once.
+  // Throws OutputError when the frame cannot be written to frames.h5 (the frames before it stay
+  // complete), or when it was stored but the index rewrite due after it failed (frames.xdmf then
+  // stays as last written and lists only frames_indexed()); every later write throws at once.
   void write(const Frame& frame);
   // Lists every complete frame in frames.xdmf: once the last frame is written (a stopped run's
   // included). Throws OutputError when the index cannot be written (the last one stays). The
   // destructor does the same, silently, for a run that unwinds past its caller.
   void finish();
-  int frames_written() const { return frames_; }
+  int frames_written() const { return frames_; }   // complete frames, in frames.h5
+  int frames_indexed() const { return listed_; }   // frames in frames.xdmf as it is on disk
   int index_rewrites() const { return rewrites_; }  // how often frames.xdmf was written (tests)
 
  private:
@@ -84,7 +86,6 @@ class FrameWriter {
   long long file_ = -1;  // hid_t
   int frames_ = 0;  // complete frames: in frames.h5 (and in frames.xdmf, once finished)
   int listed_ = 0;  // frames in frames.xdmf as it is on disk
-  std::size_t listed_bytes_ = 0;  // the length of entries_ that frames.xdmf holds
   int rewrites_ = 0;
   double index_spacing_;
   double last_rewrite_seconds_ = 0.0;  // s, what the last rewrite took

@@ -30,8 +30,14 @@ set -e
 import json, sys, xml.etree.ElementTree as ET
 s = json.load(open(sys.argv[1] + "/summary.json"))
 assert s["completed"] is False and "frames.h5" in s["stop_reason"], s
+import h5py
 frames = len(ET.parse(sys.argv[1] + "/frames.xdmf").findall(".//Time"))
-assert frames >= 1, frames
+# Every complete frame is indexed, counted, and readable: frames.h5 opens (closing it after the
+# failed write had left it refused as truncated) and holds exactly those frames.
+with h5py.File(sys.argv[1] + "/frames.h5", "r") as f:
+    stored = len(f["frames"])
+    last = f["frames"][sorted(f["frames"])[-1]]["pressure"][:]
+assert frames >= 1 and s["frames"] == frames == stored and len(last) > 0, (s["frames"], frames, stored)
 print(f"ok   a full disk stops the run: exit 3, {frames} complete frames indexed")
 PY
 # A pressure solve cut short (2 iterations; at l0 = 0.02 m the dam break has more unknowns than
@@ -163,10 +169,13 @@ echo "ok   a probe a spacing below the floor is refused; one l0/8 inside it read
 "$slosh" run "$root/scenarios/sloshing-surge-2d.toml" --out "$work/stopped" -q --set simulation.l0=0.02 \
   --set simulation.end_time=60 --set output.frame_interval=0.001 2> "$work/stopped.err" &
 pid=$!
-for _ in $(seq 100); do  # until some hundreds of frames are out (at most 10 s)
+# Until some hundreds of frames are out (at most 60 s). frames.xdmf appears after the run's signal
+# handler is in place, so the signal is sent only once it exists.
+for _ in $(seq 600); do
   [ -s "$work/stopped/frames.xdmf" ] && [ "$(grep -c '<Time ' "$work/stopped/frames.xdmf")" -ge 300 ] && break
   sleep 0.1
 done
+[ -s "$work/stopped/frames.xdmf" ] || { kill "$pid"; echo "FAIL: no frames.xdmf after 60 s"; exit 1; }
 kill -INT "$pid"
 set +e
 wait "$pid"; rc=$?

@@ -213,6 +213,21 @@ TEST_CASE("frames.xdmf trails the frames between its rewrites and lists them all
     w.finish();  // nothing new: not written again
     CHECK(w.index_rewrites() == 2);
   }
+  SECTION("an index that cannot be replaced stops the writer, and says what it lists") {
+    const std::string dir = test::temp_dir() + "/xdmf-blocked";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir + "/frames.xdmf/kept");  // a folder in its place: the rename fails
+    output::FrameWriter w(dir, 0.0);
+    w.write_header(3, 0.02, {});
+    CHECK_THROWS_WITH(w.write(small_frame(0.0, 3)), Catch::Contains("frames.xdmf could not be written") &&
+                                                       Catch::Contains("lists the first 0 of the 1 complete frames"));
+    CHECK(w.frames_written() == 1);  // stored in frames.h5 all the same
+    CHECK(w.frames_indexed() == 0);
+    CHECK_THROWS_WITH(w.write(small_frame(0.1, 3)), Catch::Contains("an earlier index could not be written"));
+    CHECK_NOTHROW(w.finish());  // not tried again
+    CHECK(w.index_rewrites() == 0);
+    CHECK(output::read_frame_index(dir + "/frames.h5").times == std::vector<double>{0.0});
+  }
   SECTION("a writer that ends without finish (a run unwinding) lists them all") {
     const std::string dir = test::temp_dir() + "/xdmf-unwound";
     std::filesystem::create_directories(dir);
