@@ -405,7 +405,8 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       ScopedTimer t(output_seconds);
       write_frame();
     } catch (const OutputError& e) {
-      stop_reason = e.what();
+      // A stopped run's reason (a signal, a collapse) stays first.
+      stop_reason = stop_reason.empty() ? std::string(e.what()) : stop_reason + "; then " + e.what();
       completed = false;
     }
   }

@@ -111,20 +111,22 @@ void parallel_dealt_blocks(std::size_t n, std::size_t blocks, F&& body) {
 // The team's barrier (TeamBarrier) spins briefly before it sleeps, where OpenMP's with passive
 // waiting sleeps at once: a CG iteration meets about 17 barriers, and waking a sleeping vCPU of
 // this VM costs more than the wait (35,000 sleeps in 150 steps of the 2.5 mm tank, about 10 % of
-// the step). A fixed spin is what OpenMP's active waiting does, and it lost 10-15 % with a busy
-// core beside the run (docs/validation.md, session 19); so each thread adapts its spin: doubled
+// the step). A fixed spin (as OpenMP's active waiting spins) lost 11-15 % with a busy core beside
+// the run (docs/bench/team-barrier-2026-12-22.txt); so each thread adapts its spin: doubled
 // after a wait the spin covered, halved after one it did not, between kBarrierSpinLeast and
 // kBarrierSpinMost pauses. With the other core busy the waits are long, the spin shrinks to a few
 // pauses and the barrier sleeps as OpenMP's does.
+// The futex is given the atomic's address as a plain 32-bit word.
+static_assert(sizeof(std::atomic<unsigned>) == sizeof(unsigned) && std::atomic<unsigned>::is_always_lock_free);
 struct TeamBarrier {
   alignas(64) std::atomic<unsigned> arrived{0};
   alignas(64) std::atomic<unsigned> generation{0};  // the futex word: a new value releases the team
   std::atomic<int> sleepers{0};
 };
-// Pause instructions, about 18 ns each on this machine's EPYC (2,048: 38 us). Measured on the
-// 2.5 mm tank's PPE solve: 2,048, 16,384 and 131,072 as a fixed spin ran equally fast, so the
-// waits a spin can cover are shorter than 40 us; 32 at least, so that a shrunken spin can still
-// catch a short wait and grow again.
+// Pause instructions, about 18 ns each on this machine's EPYC (2,048: 37 us). Measured on the
+// 2.5 mm tank's PPE solve: 2,048, 16,384 and 131,072 as a fixed spin ran within 2 % of each
+// other, so longer spins would buy little; 32 at least, so that a shrunken spin can still catch a
+// short wait and grow again.
 inline constexpr int kBarrierSpinMost = 2048;
 inline constexpr int kBarrierSpinLeast = 32;
 
@@ -148,8 +150,8 @@ class Team {
   std::size_t size() const { return size_; }
   bool lead() const { return id_ == 0; }
   // Every thread of the team waits here until all have arrived; what each wrote before is then
-  // visible to all (the last to arrive publishes the new generation with release, the others
-  // read it with acquire).
+  // visible to all (each arrival releases, the last to arrive acquires them all and publishes the
+  // new generation with release, the others read it with acquire).
   void sync() const {
     if (size_ <= 1) return;
     TeamBarrier& b = *barrier_;

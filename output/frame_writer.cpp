@@ -14,6 +14,12 @@ namespace {
 
 std::string frame_name(int k) { return fmt::format("/frames/{:06d}", k); }
 
+// HDF5's exit handler must never be installed: it would close a file the writer leaves open after
+// a failed write (see ~FrameWriter), flushing what the writer avoids. H5dont_atexit works only
+// before the library's first call, which a reader in the same process may make before any writer
+// exists; a static initialiser of this file comes before main.
+[[maybe_unused]] const herr_t kNoExitHandler = H5dont_atexit();
+
 template <class T>
 void write_attribute(hid_t object, const char* name, hid_t type, const T& value) {
   const hid_t scalar = H5Screate(H5S_SCALAR);

@@ -64,8 +64,11 @@ class FrameWriter {
   // stays as last written and lists only frames_indexed()); every later write throws at once.
   void write(const Frame& frame);
   // Lists every complete frame in frames.xdmf: once the last frame is written (a stopped run's
-  // included). Throws OutputError when the index cannot be written (the last one stays). The
-  // destructor does the same, silently, for a run that unwinds past its caller.
+  // included). Throws OutputError when the index cannot be written (the last one stays); does
+  // nothing after an earlier index failure. The destructor does the same, silently, for a run that
+  // unwinds past its caller. A writer whose frames.h5 write failed keeps that file open until the
+  // process ends (closing it would make HDF5 refuse it as truncated): a process should not reopen
+  // that frames.h5 while it runs.
   void finish();
   int frames_written() const { return frames_; }   // complete frames, in frames.h5
   int frames_indexed() const { return listed_; }   // frames in frames.xdmf as it is on disk
@@ -84,7 +87,7 @@ class FrameWriter {
   bool index_failed_ = false;  // frames.xdmf could not be replaced
   std::string folder_;
   long long file_ = -1;  // hid_t
-  int frames_ = 0;  // complete frames: in frames.h5 (and in frames.xdmf, once finished)
+  int frames_ = 0;  // complete frames: in frames.h5 (and in frames.xdmf once finished, unless its rewrite failed)
   int listed_ = 0;  // frames in frames.xdmf as it is on disk
   int rewrites_ = 0;
   double index_spacing_;
