@@ -398,6 +398,9 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
     }
   }
   bool completed = stop_reason.empty() && sim.time() >= scene.end_time - kTimeSlack;
+  // An output failure at the end is added after the reason the run stopped for (a signal, a
+  // collapse), which stays first.
+  auto add_reason = [&](const char* why) { stop_reason = stop_reason.empty() ? std::string(why) : stop_reason + "; then " + why; };
   // The last state is always a frame: a stopped run's for inspection, and a completed run's whose
   // end time falls between two frame times (its end state would otherwise be missing).
   if (!output_failed && frames.frames_written() > 0 && (!completed || last_frame_time < sim.time() - kTimeSlack)) {
@@ -405,18 +408,17 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
       ScopedTimer t(output_seconds);
       write_frame();
     } catch (const OutputError& e) {
-      // A stopped run's reason (a signal, a collapse) stays first.
-      stop_reason = stop_reason.empty() ? std::string(e.what()) : stop_reason + "; then " + e.what();
+      add_reason(e.what());
       completed = false;
     }
   }
   // Every complete frame into frames.xdmf (the writer spaces its rewrites out), after a failed
-  // frame too: the frames before it are complete. A failure here is added to the first one.
+  // frame too: the frames before it are complete.
   try {
     ScopedTimer t(output_seconds);
     frames.finish();
   } catch (const OutputError& e) {
-    stop_reason = stop_reason.empty() ? std::string(e.what()) : stop_reason + "; then " + e.what();
+    add_reason(e.what());
     completed = false;
   }
   const double wall_time = wall.seconds();

@@ -76,17 +76,43 @@ struct Solve {
   double true_residual;
 };
 
-Solve solve(const SparseRows& A, bool amg, double tolerance = 1e-8) {
+// CG from zero on A x = A x_exact (x_exact random), preconditioned by M (nullptr: Jacobi).
+Solve solve_with(const SparseRows& A, const AmgPreconditioner* M, double tolerance = 1e-8) {
   const Eigen::VectorXd exact = random_vector(A.rows(), 7);
   const Eigen::VectorXd b = A * exact;
-  AmgPreconditioner M;
-  if (amg) REQUIRE(M.build(A));
   CgWorkspace work;
   Solve s;
   s.x = Eigen::VectorXd::Zero(A.rows());
-  s.summary = conjugate_gradient(A, b, s.x, tolerance, 5000, amg ? &M : nullptr, work);
+  s.summary = conjugate_gradient(A, b, s.x, tolerance, 5000, M, work);
   s.true_residual = (b - A * s.x).norm() / b.norm();
   return s;
+}
+
+Solve solve(const SparseRows& A, bool amg, double tolerance = 1e-8) {
+  AmgPreconditioner M;
+  if (amg) REQUIRE(M.build(A));
+  return solve_with(A, amg ? &M : nullptr, tolerance);
+}
+
+// CG needs v^T M u = u^T M v and u^T M u > 0: checked on two random vectors (the forward/backward
+// smoothing pair gives the symmetry to round-off).
+void check_symmetric_positive(const AmgPreconditioner& M, Eigen::Index rows) {
+  const Eigen::VectorXd u = random_vector(rows, 1), v = random_vector(rows, 2);
+  Eigen::VectorXd Mu, Mv;
+  M.apply(u, Mu);
+  M.apply(v, Mv);
+  CHECK(std::abs(v.dot(Mu) - u.dot(Mv)) <= 1e-12 * std::abs(v.dot(Mu)) + 1e-14);
+  CHECK(u.dot(Mu) > 0.0);
+  CHECK(v.dot(Mv) > 0.0);
+}
+
+// How far apart two hierarchies' V-cycles land on one random vector (0: the same bits).
+double cycle_difference(const AmgPreconditioner& a, const AmgPreconditioner& b, Eigen::Index rows) {
+  const Eigen::VectorXd r = random_vector(rows, 5);
+  Eigen::VectorXd za, zb;
+  a.apply(r, za);
+  b.apply(r, zb);
+  return (za - zb).norm();
 }
 
 }  // namespace
@@ -106,14 +132,7 @@ TEST_CASE("The V-cycle is a symmetric positive-definite operator", "[amg]") {
   AmgPreconditioner M;
   REQUIRE(M.build(A));
   REQUIRE(M.levels() >= 2);  // 4,900 rows: at least one coarse level below the fine one
-  const Eigen::VectorXd u = random_vector(A.rows(), 1), v = random_vector(A.rows(), 2);
-  Eigen::VectorXd Mu, Mv;
-  M.apply(u, Mu);
-  M.apply(v, Mv);
-  // CG needs v^T M u = u^T M v; the forward/backward smoothing pair gives it to round-off.
-  CHECK(std::abs(v.dot(Mu) - u.dot(Mv)) <= 1e-12 * std::abs(v.dot(Mu)) + 1e-14);
-  CHECK(u.dot(Mu) > 0.0);
-  CHECK(v.dot(Mv) > 0.0);
+  check_symmetric_positive(M, A.rows());
 }
 
 TEST_CASE("The V-cycle's returned r.z is the dot product of its input and output", "[amg]") {
@@ -258,23 +277,16 @@ TEST_CASE("An AMG refresh equals a build on the same matrix and still preconditi
     diag_from_a = A.coeff(i, i);
     B.coeffRef(i, i) = diag_from_a + off_a - off;  // the same Dirichlet part, the new row sum
   }
-  const Eigen::VectorXd r = random_vector(A.rows(), 5);
   AmgPreconditioner built, refreshed;
   REQUIRE(built.build(A));
   REQUIRE(refreshed.build(A));
   REQUIRE(refreshed.refresh(A));
-  Eigen::VectorXd z1, z2;
-  built.apply(r, z1);
-  refreshed.apply(r, z2);
-  CHECK((z1 - z2).norm() == 0.0);
+  CHECK(cycle_difference(built, refreshed, A.rows()) == 0.0);
 
   auto iterations = [&](const AmgPreconditioner& M) {
-    const Eigen::VectorXd b = B * random_vector(B.rows(), 7);
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(B.rows());
-    CgWorkspace work;
-    const CgSummary s = conjugate_gradient(B, b, x, 1e-8, 5000, &M, work);
-    REQUIRE(s.converged);
-    return s.iterations;
+    const Solve s = solve_with(B, &M);
+    REQUIRE(s.summary.converged);
+    return s.summary.iterations;
   };
   AmgPreconditioner fresh;
   REQUIRE(fresh.build(B));
@@ -365,11 +377,7 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
     REQUIRE(remapped.build(before.A));
     REQUIRE(refreshed.refresh(before.A));
     REQUIRE(remapped.remap(before.A, identity));
-    const Eigen::VectorXd r = random_vector(before.A.rows(), 5);
-    Eigen::VectorXd z1, z2;
-    refreshed.apply(r, z1);
-    remapped.apply(r, z2);
-    CHECK((z1 - z2).norm() == 0.0);
+    CHECK(cycle_difference(refreshed, remapped, before.A.rows()) == 0.0);
   }
   SECTION("new unknowns: still symmetric positive definite, and still a good preconditioner") {
     AmgPreconditioner M, fresh;
@@ -397,22 +405,13 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
         CHECK(Q.val[static_cast<std::size_t>(Q.start[i] + k)] == P.val[static_cast<std::size_t>(P.start[o] + k)]);
       }
     }
-    const Eigen::VectorXd u = random_vector(now.A.rows(), 1), v = random_vector(now.A.rows(), 2);
-    Eigen::VectorXd Mu, Mv;
-    M.apply(u, Mu);
-    M.apply(v, Mv);
-    CHECK(std::abs(v.dot(Mu) - u.dot(Mv)) <= 1e-12 * std::abs(v.dot(Mu)) + 1e-14);
-    CHECK(u.dot(Mu) > 0.0);
-    CHECK(v.dot(Mv) > 0.0);
+    check_symmetric_positive(M, now.A.rows());
     REQUIRE(fresh.build(now.A));
     auto iterations = [&](const AmgPreconditioner& P) {
-      const Eigen::VectorXd b = now.A * random_vector(now.A.rows(), 7);
-      Eigen::VectorXd x = Eigen::VectorXd::Zero(now.A.rows());
-      CgWorkspace work;
-      const CgSummary s = conjugate_gradient(now.A, b, x, 1e-8, 5000, &P, work);
-      REQUIRE(s.converged);
-      CHECK((b - now.A * x).norm() <= 1.01e-8 * b.norm());
-      return s.iterations;
+      const Solve s = solve_with(now.A, &P);
+      REQUIRE(s.summary.converged);
+      CHECK(s.true_residual <= 1.01e-8);
+      return s.summary.iterations;
     };
     const int n_fresh = iterations(fresh), n_remapped = iterations(M);
     INFO("fresh " << n_fresh << ", remapped " << n_remapped << " iterations");
@@ -429,21 +428,13 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
       REQUIRE(M.remap(now.A, *bad));
       CHECK(M.builds() == 2);  // the remap fell back to a build
       REQUIRE(fresh.build(now.A));
-      const Eigen::VectorXd r = random_vector(now.A.rows(), 5);
-      Eigen::VectorXd z1, z2;
-      M.apply(r, z1);
-      fresh.apply(r, z2);
-      CHECK((z1 - z2).norm() == 0.0);
+      CHECK(cycle_difference(M, fresh, now.A.rows()) == 0.0);
     }
     AmgPreconditioner M, fresh;
     REQUIRE(M.build(before.A));
     REQUIRE(M.remap(now.A, std::vector<int>(3, 0)));  // a map of the wrong length
     REQUIRE(fresh.build(now.A));
-    const Eigen::VectorXd r = random_vector(now.A.rows(), 5);
-    Eigen::VectorXd z1, z2;
-    M.apply(r, z1);
-    fresh.apply(r, z2);
-    CHECK((z1 - z2).norm() == 0.0);
+    CHECK(cycle_difference(M, fresh, now.A.rows()) == 0.0);
   }
 }
 
