@@ -118,6 +118,13 @@ bool AmgPreconditioner::build(const SparseRows& fine) {
 
     if (!setup_smoother(L, threads)) return false;
     if (m <= static_cast<std::size_t>(options_.coarse_rows) || used_ >= static_cast<std::size_t>(options_.max_levels)) break;
+    // A coarse level small enough to solve directly is solved so when its factor is cheap (amg.hpp,
+    // AmgOptions::direct_rows): the exact coarse correction takes iterations off every solve.
+    if (used_ > 1 && m <= static_cast<std::size_t>(options_.direct_rows) &&
+        static_cast<double>(analyse_coarsest(A)) <= options_.direct_fill * static_cast<double>(A.nonzeros())) {
+      analysed_level_ = used_ - 1;
+      break;
+    }
 
     // Strong connections: |a_ij| >= theta sqrt(m_i m_j), m_i the largest off-diagonal of row i (the
     // MPS stencil is wide: in 3D 30 neighbours share the diagonal, so a test against the diagonal
@@ -283,30 +290,51 @@ bool AmgPreconditioner::remap(const SparseRows& fine, const std::vector<int>& ol
   Level& L0 = levels_[0];
   CsrMatrix& P = L0.P;
   const int old_rows = static_cast<int>(P.rows);
-  // The new rows' offsets, in the setup's idle scratch (the next build overwrites it).
-  std::vector<int>& start = first_pass_;
-  start.resize(m + 1);
-  start[0] = 0;
   int last = -1;
   for (std::size_t i = 0; i < m; ++i) {
     const int o = old_row[i];
     if (o >= old_rows || (o >= 0 && o <= last)) return build(fine);  // not the contract: start afresh
     if (o >= 0) last = o;
-    start[i + 1] = start[i] + (o >= 0 ? P.start[static_cast<std::size_t>(o) + 1] - P.start[static_cast<std::size_t>(o)] : 0);
   }
-  // In place, front to back: a kept row's new offset counts only kept rows before it, a subset of
-  // the old rows before it, so no row is overwritten before it is moved.
+  // Each row's source among the old rows: its own, or for a new unknown its strongest neighbour's
+  // that stayed (the first of equal ones, in column order), or none.
+  std::vector<int>& source = first_pass_;  // the setup's idle scratch (the next build overwrites it)
+  source.resize(m);
+  const int* col = fine.innerIndexPtr();
+  const double* val = fine.valuePtr();
+  for_rows(m, [&](std::size_t i) {
+    int from = old_row[i];
+    if (from < 0) {
+      double strongest = 0.0;
+      for (int k = fine.outerIndexPtr()[i]; k < fine.outerIndexPtr()[i + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(col[k]);
+        if (j != i && old_row[j] >= 0 && std::abs(val[k]) > strongest) {
+          strongest = std::abs(val[k]);
+          from = old_row[j];
+        }
+      }
+    }
+    source[i] = from;
+  });
+  CsrMatrix& Q = remapped_;
+  Q.rows = m;
+  Q.cols = P.cols;
+  Q.start.resize(m + 1);
+  Q.start[0] = 0;
   for (std::size_t i = 0; i < m; ++i) {
-    const int o = old_row[i];
-    if (o < 0 || start[i] == P.start[static_cast<std::size_t>(o)]) continue;  // absent, or already in place
-    const int from = P.start[static_cast<std::size_t>(o)], length = P.start[static_cast<std::size_t>(o) + 1] - from;
-    std::copy_n(P.col.begin() + from, length, P.col.begin() + start[i]);
-    std::copy_n(P.val.begin() + from, length, P.val.begin() + start[i]);
+    const int o = source[i];
+    Q.start[i + 1] = Q.start[i] + (o >= 0 ? P.start[static_cast<std::size_t>(o) + 1] - P.start[static_cast<std::size_t>(o)] : 0);
   }
-  P.rows = m;
-  P.start.swap(start);
-  P.col.resize(static_cast<std::size_t>(P.start[m]));
-  P.val.resize(static_cast<std::size_t>(P.start[m]));
+  resize_for_overwrite(Q.col, static_cast<std::size_t>(Q.start[m]));
+  resize_for_overwrite(Q.val, static_cast<std::size_t>(Q.start[m]));
+  for_rows(m, [&](std::size_t i) {
+    const int o = source[i];
+    if (o < 0) return;
+    const int from = P.start[static_cast<std::size_t>(o)], length = P.start[static_cast<std::size_t>(o) + 1] - from;
+    std::copy_n(P.col.begin() + from, length, Q.col.begin() + Q.start[i]);
+    std::copy_n(P.val.begin() + from, length, Q.val.begin() + Q.start[i]);
+  });
+  std::swap(P, Q);
   transpose(P, L0.R);
   L0.A = {m, static_cast<std::size_t>(fine.cols()), fine.outerIndexPtr(), fine.innerIndexPtr(), fine.valuePtr()};
   if (!setup_smoother(L0, static_cast<std::size_t>(std::max(1, thread_count())))) return false;
@@ -341,14 +369,24 @@ bool AmgPreconditioner::setup_smoother(Level& L, std::size_t threads) {
 }
 
 // Coarsest level: sparse LDL^T (symmetric, so its rows are its columns).
+std::size_t AmgPreconditioner::analyse_coarsest(const CsrView& A) {
+  coarse_entries_.clear();
+  for (std::size_t i = 0; i < A.rows; ++i)
+    for (int k = A.start[i]; k < A.start[i + 1]; ++k) coarse_entries_.emplace_back(static_cast<int>(i), A.col[k], A.val[k]);
+  coarse_matrix_.resize(static_cast<Eigen::Index>(A.rows), static_cast<Eigen::Index>(A.rows));
+  coarse_matrix_.setFromTriplets(coarse_entries_.begin(), coarse_entries_.end());
+  coarse_.analyzePattern(coarse_matrix_);
+  // After the symbolic analysis the factor's storage is sized: its entries are L's below the diagonal.
+  return static_cast<std::size_t>(coarse_.matrixL().nestedExpression().nonZeros());
+}
+
 bool AmgPreconditioner::factor_coarsest() {
   const CsrView& last = levels_[used_ - 1].A;
-  coarse_entries_.clear();
-  for (std::size_t i = 0; i < last.rows; ++i)
-    for (int k = last.start[i]; k < last.start[i + 1]; ++k) coarse_entries_.emplace_back(static_cast<int>(i), last.col[k], last.val[k]);
-  Eigen::SparseMatrix<double> coarse(static_cast<Eigen::Index>(last.rows), static_cast<Eigen::Index>(last.rows));
-  coarse.setFromTriplets(coarse_entries_.begin(), coarse_entries_.end());
-  coarse_.compute(coarse);
+  // A level that ended coarsening for its cheap factor is analysed already; one below coarse_rows,
+  // or where coarsening stalled, is not.
+  if (analysed_level_ != used_ - 1) analyse_coarsest(last);
+  analysed_level_ = kNone;
+  coarse_.factorize(coarse_matrix_);
   return coarse_.info() == Eigen::Success;
 }
 

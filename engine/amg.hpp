@@ -39,6 +39,20 @@ struct AmgOptions {
   // Levels stop coarsening below this many rows; the last is solved directly (its LDL^T costs less
   // than one fine-level smoothing sweep at this size).
   int coarse_rows = 400;
+  // A level of at most direct_rows rows is solved directly, and coarsening stops there, when its
+  // LDL^T factor (after a fill-reducing ordering) holds at most direct_fill times the level's own
+  // entries. Why: the V-cycle spends about five passes over a level's entries there (two smoothing
+  // sweeps, the residual, restriction and prolongation) and more below; the direct solve, two
+  // triangular sweeps over the factor, costs no more when the factor holds up to 2.5 times the
+  // entries, and its coarse correction is exact. Measured (docs/validation.md, session 20): the 2D
+  // tank at 2.5 mm, an 807-row level whose factor holds 2.05 times its entries, 13.40 -> 11.95 PPE
+  // iterations; the 3D tank at 0.008 m, 689 rows and 1.84 times, 8.82 -> 7.68; the wine glass's
+  // 818-row level, 2.84 times (a thin shell's graph fills more), stays a smoothed level: solved
+  // directly it was slower (setup and solve). direct_rows bounds the symbolic analysis that decides
+  // it (an ordering and a column count, once per candidate level and build): with 4,096 the 3D
+  // dam break's setup grew 6 % for levels of 1,000-4,000 rows, every one of which filled too much.
+  int direct_rows = 1000;
+  double direct_fill = 2.5;
   int max_levels = 12;
   // Prolongator smoothing weight, as a fraction of 1 / lambda_max(D^-1 A): 4/3 is the choice that
   // minimises the energy of the smoothed basis for the model Laplacian (Vanek et al.).
@@ -104,8 +118,11 @@ class AmgPreconditioner {
   // The same reuse for a matrix whose unknowns are partly other particles (a step later, some
   // particles joined or left the free surface): old_row[i] is row i's row in the last matrix, or
   // -1 for an unknown that was none there. Level 0's prolongator keeps the rows of the unknowns that
-  // stay; an unknown that is new gets an empty row (the smoother alone treats its error, which lies
-  // next to the free surface's P = 0, where smoothing damps it); the coarse levels stay. The rows
+  // stay; an unknown that is new gets the row of its strongest neighbour that stayed (the largest
+  // |a_ij|, the first of equal ones), so that a smooth error reaches it through the coarse levels
+  // as it reaches that neighbour, or an empty row where no neighbour stayed; the coarse levels
+  // stay. (Empty rows for every new unknown took the unit test's wave 11 iterations against a fresh
+  // build's 7; the borrowed rows take 9.) The rows
   // that stay must keep their order (old_row increasing where it is >= 0: both matrices number
   // their unknowns in particle order; a negative entry is a new unknown). Builds anew when the last
   // hierarchy has one level (its direct solve is of the old matrix) or old_row does not fit.
@@ -136,7 +153,9 @@ class AmgPreconditioner {
     mutable Eigen::VectorXd x, b, r, old;  // scratch of the V-cycle at this level (size_scratch)
   };
   bool setup_smoother(Level& L, std::size_t threads);  // false: a non-positive diagonal
-  bool factor_coarsest();
+  // The symbolic LDL^T analysis of A (coarse_matrix_ made from it): the factor's entries.
+  std::size_t analyse_coarsest(const CsrView& A);
+  bool factor_coarsest();  // the numeric factor of the last level (analysed first if it was not)
   enum class Sweep { forward_from_zero, forward, backward };
   // rz: when true, returns the sum of b_i x_i after the sweep (on every thread of the team).
   double smooth(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd& x, Sweep sweep, bool rz, Team& team) const;
@@ -148,8 +167,12 @@ class AmgPreconditioner {
   std::size_t used_ = 0;
   std::size_t builds_ = 0;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
+  Eigen::SparseMatrix<double> coarse_matrix_;  // the coarsest level's operator, as the factor reads it
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t analysed_level_ = kNone;  // the level of this build coarse_ holds the analysis of
   // Setup scratch, kept between builds.
   std::vector<int> aggregate_, first_pass_, strong_start_, strong_;
+  CsrMatrix remapped_;  // remap's new fine prolongator, swapped with level 0's (capacity kept)
   std::vector<GalerkinScratch> galerkin_;  // one per block of coarse rows
   std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;

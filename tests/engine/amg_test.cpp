@@ -135,6 +135,50 @@ TEST_CASE("The V-cycle is a symmetric positive-definite operator", "[amg]") {
   check_symmetric_positive(M, A.rows());
 }
 
+TEST_CASE("A coarse level whose factor is cheap is solved directly and ends the hierarchy", "[amg]") {
+  // The MPS stencil on 70 x 70 (4,900 rows): its first coarse level (840 rows) lies between
+  // coarse_rows and direct_rows. A 2D stencil's factor fills little, so that level becomes the
+  // coarsest.
+  const SparseRows A = mps_laplacian(70);
+  AmgOptions smoothed;  // the same hierarchy with every level above coarse_rows smoothed
+  smoothed.direct_fill = 0.0;
+  AmgOptions filled = smoothed;  // a fill bound below what the level's factor needs
+  filled.direct_fill = 1.0;
+  AmgPreconditioner direct, all_smoothed(smoothed), too_filled(filled);
+  REQUIRE(direct.build(A));
+  REQUIRE(all_smoothed.build(A));
+  REQUIRE(too_filled.build(A));
+  const AmgOptions defaults;
+  const std::size_t coarsest = direct.rows(direct.levels() - 1);
+  INFO("levels " << direct.levels() << " (coarsest " << coarsest << " rows) against " << all_smoothed.levels() << " (coarsest "
+                 << all_smoothed.rows(all_smoothed.levels() - 1) << ")");
+  CHECK(coarsest > static_cast<std::size_t>(defaults.coarse_rows));
+  CHECK(coarsest <= static_cast<std::size_t>(defaults.direct_rows));
+  CHECK(direct.levels() < all_smoothed.levels());
+  CHECK(all_smoothed.rows(all_smoothed.levels() - 1) <= static_cast<std::size_t>(defaults.coarse_rows));
+  // Above the levels that differ the hierarchies are the same, so the fill bound alone decided.
+  for (int l = 0; l < direct.levels(); ++l) CHECK(direct.rows(l) == all_smoothed.rows(l));
+  CHECK(too_filled.levels() == all_smoothed.levels());
+  check_symmetric_positive(direct, A.rows());
+  // The exact coarse correction converges faster: a smaller residual after the same iterations
+  // (this small case needs 8 either way to 1e-8; the tanks' larger ones lose 10-12 %).
+  const Solve with_direct = solve_with(A, &direct);
+  REQUIRE(with_direct.summary.converged);
+  CHECK(with_direct.true_residual <= 1.01e-8);
+  auto residual_after = [&](const AmgPreconditioner& M, int iterations) {
+    const Eigen::VectorXd b = A * random_vector(A.rows(), 7);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(A.rows());
+    CgWorkspace work;
+    conjugate_gradient(A, b, x, 1e-30, iterations, &M, work);
+    return (b - A * x).norm() / b.norm();
+  };
+  for (int iterations : {2, 4, 6}) {
+    const double r_direct = residual_after(direct, iterations), r_smoothed = residual_after(all_smoothed, iterations);
+    INFO(iterations << " iterations: residual " << r_direct << " against " << r_smoothed);
+    CHECK(r_direct < r_smoothed);
+  }
+}
+
 TEST_CASE("The V-cycle's returned r.z is the dot product of its input and output", "[amg]") {
   // CG takes r.z from the V-cycle's last sweep instead of a pass of its own: it must be r.dot(z)
   // (to round-off) with one or more sweeps, several smoother blocks, and a one-level hierarchy.
@@ -388,23 +432,41 @@ TEST_CASE("An AMG remap carries a hierarchy over to unknowns that changed", "[am
     REQUIRE(M.remap(now.A, old));
     CHECK(M.levels() == levels);  // carried over, not rebuilt
     CHECK(M.builds() == 1);
-    // Each unknown that stayed has its row of the build's prolongator, a new one an empty row.
+    // Each unknown that stayed has its row of the build's prolongator; a new one the row of its
+    // strongest neighbour that stayed (the first of equal ones), or an empty row without one.
     const CsrMatrix& Q = M.prolongator(0);
     REQUIRE(Q.rows == now.particles.size());
     CHECK(Q.cols == P.cols);
+    int new_rows = 0, borrowed = 0;
     for (std::size_t i = 0; i < Q.rows; ++i) {
       const int length = Q.start[i + 1] - Q.start[i];
-      if (old[i] < 0) {
-        CHECK(length == 0);
-        continue;
+      int source = old[i];
+      if (source < 0) {
+        ++new_rows;
+        double strongest = 0.0;
+        for (SparseRows::InnerIterator e(now.A, static_cast<Eigen::Index>(i)); e; ++e) {
+          const std::size_t j = static_cast<std::size_t>(e.col());
+          if (j != i && old[j] >= 0 && std::abs(e.value()) > strongest) {
+            strongest = std::abs(e.value());
+            source = old[j];
+          }
+        }
+        if (source < 0) {
+          CHECK(length == 0);
+          continue;
+        }
+        ++borrowed;
       }
-      const std::size_t o = static_cast<std::size_t>(old[i]);
+      const std::size_t o = static_cast<std::size_t>(source);
       REQUIRE(length == P.start[o + 1] - P.start[o]);
       for (int k = 0; k < length; ++k) {
         CHECK(Q.col[static_cast<std::size_t>(Q.start[i] + k)] == P.col[static_cast<std::size_t>(P.start[o] + k)]);
         CHECK(Q.val[static_cast<std::size_t>(Q.start[i] + k)] == P.val[static_cast<std::size_t>(P.start[o] + k)]);
       }
     }
+    INFO(new_rows << " new unknowns, " << borrowed << " of them with a neighbour's row");
+    CHECK(new_rows > 0);
+    CHECK(borrowed > 0);
     check_symmetric_positive(M, now.A.rows());
     REQUIRE(fresh.build(now.A));
     auto iterations = [&](const AmgPreconditioner& P) {
