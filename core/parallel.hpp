@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cassert>
 #include <cstddef>
 
@@ -108,14 +109,19 @@ void parallel_dealt_blocks(std::size_t n, std::size_t blocks, F&& body) {
 // A Team of size 1 runs everything on the calling thread and never waits: the same code serves a
 // solve too small for a second thread.
 //
-// The team's barrier (TeamBarrier) spins briefly before it sleeps, where OpenMP's with passive
-// waiting sleeps at once: a CG iteration meets about 17 barriers, and waking a sleeping vCPU of
-// this VM costs more than the wait (35,000 sleeps in 150 steps of the 2.5 mm tank, about 10 % of
-// the step). A fixed spin (as OpenMP's active waiting spins) lost 11-15 % with a busy core beside
-// the run (docs/bench/team-barrier-2026-12-22.txt); so each thread adapts its spin: doubled
-// after a wait the spin covered, halved after one it did not, between kBarrierSpinLeast and
-// kBarrierSpinMost pauses. With the other core busy the waits are long, the spin shrinks to a few
-// pauses and the barrier sleeps as OpenMP's does.
+// The team's barrier (TeamBarrier) spins before it sleeps, where OpenMP's with passive waiting
+// sleeps at once: a CG iteration meets about 14 barriers, and waking a sleeping vCPU of this VM
+// costs more than most waits (35,000 sleeps in 150 steps of the 2.5 mm tank, about 10 % of the
+// step). A fixed spin (as OpenMP's active waiting spins) lost 11-15 % with a busy core beside the
+// run (docs/bench/team-barrier-2026-12-22.txt); so each thread adapts its spin: doubled after a
+// wait the spin covered, halved after a wait longer than kBarrierSpinMost (the host or another
+// program held a core: spinning through such waits takes a core the other thread could use), and
+// kept after one the spin missed but a full spin would have covered. With the other core busy
+// most waits are long, the spin shrinks and the barrier sleeps as OpenMP's does.
+// Session 20: halving after every miss, with a spin of at most 37 us, let the spin collapse on a
+// quiet host. The V-cycle's serial coarse levels keep the other thread 16-64 us; those waits
+// missed, each sleep's slow wake made the next waits long, and a thread slept 3,000-10,000 times
+// in 150 steps of the 2.5 mm tank where it now sleeps 15-200 times (docs/validation.md).
 // The futex is given the atomic's address as a plain 32-bit word.
 static_assert(sizeof(std::atomic<unsigned>) == sizeof(unsigned) && std::atomic<unsigned>::is_always_lock_free);
 struct TeamBarrier {
@@ -123,12 +129,15 @@ struct TeamBarrier {
   alignas(64) std::atomic<unsigned> generation{0};  // the futex word: a new value releases the team
   std::atomic<int> sleepers{0};
 };
-// Pause instructions, about 18 ns each on this machine's EPYC (2,048: 37 us). Measured on the
-// 2.5 mm tank's PPE solve: 2,048, 16,384 and 131,072 as a fixed spin ran within 2 % of each
-// other, so longer spins would buy little; 32 at least, so that a shrunken spin can still catch a
-// short wait and grow again.
-inline constexpr int kBarrierSpinMost = 2048;
-inline constexpr int kBarrierSpinLeast = 32;
+// The spin's bounds, in time. Most: the 2.5 mm tank's waits at two threads, measured with a pure
+// spin (150 steps, 28,678 barriers a thread), fall 99.8 % under 64 us and all but about 40 under
+// 256 us (the longest are the host taking a vCPU away, which no spin covers); 150 us covers the
+// serial coarse levels with room. Least: a shrunken spin still catches the few-microsecond waits
+// at a loop's end, and so can grow again.
+inline constexpr std::chrono::nanoseconds kBarrierSpinMost{150'000};
+inline constexpr std::chrono::nanoseconds kBarrierSpinLeast{1'000};
+// Pause instructions between two looks at the clock (about 18 ns each on this machine's EPYC).
+inline constexpr int kBarrierPausesPerLook = 32;
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -163,15 +172,18 @@ class Team {
         syscall(SYS_futex, reinterpret_cast<unsigned*>(&b.generation), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr, nullptr, 0);
       return;
     }
-    static thread_local int budget = kBarrierSpinMost;  // this thread's spin, kept from solve to solve
-    for (int s = budget; s > 0; --s) {
-      if (b.generation.load(std::memory_order_acquire) != generation) {
-        budget = std::min(kBarrierSpinMost, 2 * budget);
-        return;
+    using Clock = std::chrono::steady_clock;
+    static thread_local std::chrono::nanoseconds budget = kBarrierSpinMost;  // this thread's, kept from solve to solve
+    const Clock::time_point start = Clock::now(), deadline = start + budget;
+    do {
+      for (int s = 0; s < kBarrierPausesPerLook; ++s) {
+        if (b.generation.load(std::memory_order_acquire) != generation) {
+          budget = std::min(kBarrierSpinMost, 2 * budget);
+          return;
+        }
+        cpu_relax();
       }
-      cpu_relax();
-    }
-    budget = std::max(kBarrierSpinLeast, budget / 2);
+    } while (Clock::now() < deadline);
     // Sleep on the futex. sleepers is raised before generation is read again, and the releaser
     // stores generation before it reads sleepers (both sequentially consistent), so either the
     // releaser sees a sleeper and wakes it, or the sleeper sees the new generation; FUTEX_WAIT
@@ -180,6 +192,7 @@ class Team {
     while (b.generation.load(std::memory_order_seq_cst) == generation)
       syscall(SYS_futex, reinterpret_cast<unsigned*>(&b.generation), FUTEX_WAIT_PRIVATE, generation, nullptr, nullptr, 0);
     b.sleepers.fetch_sub(1, std::memory_order_relaxed);  // read late, it costs only a needless wake
+    if (Clock::now() - start > kBarrierSpinMost) budget = std::max(kBarrierSpinLeast, budget / 2);
   }
 
   // body(i) for i in [0, n), gather form, contiguous shares; serial on the lead below min_parallel.
