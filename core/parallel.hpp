@@ -12,8 +12,8 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <chrono>
 #include <cassert>
+#include <chrono>
 #include <cstddef>
 
 namespace slosh {
@@ -116,12 +116,14 @@ void parallel_dealt_blocks(std::size_t n, std::size_t blocks, F&& body) {
 // run (docs/bench/team-barrier-2026-12-22.txt); so each thread adapts its spin: doubled after a
 // wait the spin covered, halved after a wait longer than kBarrierSpinMost (the host or another
 // program held a core: spinning through such waits takes a core the other thread could use), and
-// kept after one the spin missed but a full spin would have covered. With the other core busy
-// most waits are long, the spin shrinks and the barrier sleeps as OpenMP's does.
-// Session 20: halving after every miss, with a spin of at most 37 us, let the spin collapse on a
-// quiet host. The V-cycle's serial coarse levels keep the other thread 16-64 us; those waits
-// missed, each sleep's slow wake made the next waits long, and a thread slept 3,000-10,000 times
-// in 150 steps of the 2.5 mm tank where it now sleeps 15-200 times (docs/validation.md).
+// kept after a shorter one the spin missed. (The wait is timed from arrival to waking, so the
+// wake's own latency counts: a wait just under the most can read as longer and halve the spin.)
+// With the other core busy most waits are long, the spin shrinks and the barrier sleeps as
+// OpenMP's does. Session 20: halving after every miss, with a spin of at most 37 us, let the spin
+// collapse on a quiet host. The V-cycle's serial coarse levels keep the other thread 16-64 us;
+// those waits missed, each sleep's slow wake made the next waits long, and a thread slept hundreds
+// to 23,000 times in 150 steps of the 2.5 mm tank, where the rule above (tried in a development
+// build) slept 15-190 times (docs/bench/two-threads-2026-12-22-s20.txt).
 // The futex is given the atomic's address as a plain 32-bit word.
 static_assert(sizeof(std::atomic<unsigned>) == sizeof(unsigned) && std::atomic<unsigned>::is_always_lock_free);
 struct TeamBarrier {
@@ -130,10 +132,11 @@ struct TeamBarrier {
   std::atomic<int> sleepers{0};
 };
 // The spin's bounds, in time. Most: the 2.5 mm tank's waits at two threads, measured with a pure
-// spin (150 steps, 28,678 barriers a thread), fall 99.8 % under 64 us and all but about 40 under
-// 256 us (the longest are the host taking a vCPU away, which no spin covers); 150 us covers the
-// serial coarse levels with room. Least: a shrunken spin still catches the few-microsecond waits
-// at a loop's end, and so can grow again.
+// spin (150 steps, about 25,700 barriers a thread), fall 99.8 % under 64 us and all but 5-8 a
+// thread under 256 us (the longest are the host taking a vCPU away, which no spin covers); 150 us
+// covers the serial coarse levels with room. Least: a shrunken spin still catches the waits under
+// a microsecond (about half of all), and so can grow again. The clock is the vDSO's
+// steady_clock (nanoseconds); a clock that ticked coarsely would make the spin last a tick.
 inline constexpr std::chrono::nanoseconds kBarrierSpinMost{150'000};
 inline constexpr std::chrono::nanoseconds kBarrierSpinLeast{1'000};
 // Pause instructions between two looks at the clock (about 18 ns each on this machine's EPYC).
@@ -172,6 +175,7 @@ class Team {
         syscall(SYS_futex, reinterpret_cast<unsigned*>(&b.generation), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr, nullptr, 0);
       return;
     }
+    if (b.generation.load(std::memory_order_acquire) != generation) return;  // released already: no clock
     using Clock = std::chrono::steady_clock;
     static thread_local std::chrono::nanoseconds budget = kBarrierSpinMost;  // this thread's, kept from solve to solve
     const Clock::time_point start = Clock::now(), deadline = start + budget;

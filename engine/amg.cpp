@@ -376,14 +376,14 @@ std::size_t AmgPreconditioner::analyse_coarsest(const CsrView& A) {
   coarse_matrix_.resize(static_cast<Eigen::Index>(A.rows), static_cast<Eigen::Index>(A.rows));
   coarse_matrix_.setFromTriplets(coarse_entries_.begin(), coarse_entries_.end());
   coarse_.analyzePattern(coarse_matrix_);
-  // After the symbolic analysis the factor's storage is sized: its entries are L's below the diagonal.
-  return static_cast<std::size_t>(coarse_.matrixL().nestedExpression().nonZeros());
+  return coarse_.factor_entries();
 }
 
 bool AmgPreconditioner::factor_coarsest() {
   const CsrView& last = levels_[used_ - 1].A;
   // A level that ended coarsening for its cheap factor is analysed already; one below coarse_rows,
-  // or where coarsening stalled, is not.
+  // at max_levels or where coarsening stalled is not (or was analysed and refused, then stalled:
+  // analysed again, a rare repeat).
   if (analysed_level_ != used_ - 1) analyse_coarsest(last);
   analysed_level_ = kNone;
   coarse_.factorize(coarse_matrix_);

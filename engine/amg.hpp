@@ -39,18 +39,20 @@ struct AmgOptions {
   // Levels stop coarsening below this many rows; the last is solved directly (its LDL^T costs less
   // than one fine-level smoothing sweep at this size).
   int coarse_rows = 400;
-  // A level of at most direct_rows rows is solved directly, and coarsening stops there, when its
-  // LDL^T factor (after a fill-reducing ordering) holds at most direct_fill times the level's own
-  // entries. Why: the V-cycle spends about five passes over a level's entries there (two smoothing
-  // sweeps, the residual, restriction and prolongation) and more below; the direct solve, two
-  // triangular sweeps over the factor, costs no more when the factor holds up to 2.5 times the
-  // entries, and its coarse correction is exact. Measured (docs/validation.md, session 20): the 2D
-  // tank at 2.5 mm, an 807-row level whose factor holds 2.05 times its entries, 13.40 -> 11.95 PPE
-  // iterations; the 3D tank at 0.008 m, 689 rows and 1.84 times, 8.82 -> 7.68; the wine glass's
-  // 818-row level, 2.84 times (a thin shell's graph fills more), stays a smoothed level: solved
-  // directly it was slower (setup and solve). direct_rows bounds the symbolic analysis that decides
-  // it (an ordering and a column count, once per candidate level and build): with 4,096 the 3D
-  // dam break's setup grew 6 % for levels of 1,000-4,000 rows, every one of which filled too much.
+  // A coarse level (not the fine one) of at most direct_rows rows is solved directly, and
+  // coarsening stops there, when its LDL^T factor (after a fill-reducing ordering) holds at most
+  // direct_fill times the level's own entries. Why: the V-cycle reads a level's matrix three times
+  // there (two smoothing sweeps and the residual), besides R, P and the levels below; the direct
+  // solve reads the factor twice (two triangular sweeps), so it costs about as much at up to 1.5
+  // times the entries counting that level alone, more counting the levels below, and its coarse
+  // correction is exact. 2.5 is set by the cases measured (docs/validation.md, session 20): the 2D
+  // tank at 2.5 mm, an 807-row level whose factor holds 2.05 times its entries, 13.4 -> 12.0 PPE
+  // iterations a step (13.40 -> 11.95 at one thread, 13.51 -> 12.10 at two) and faster; the 3D
+  // tank at 0.008 m, 689 rows and 1.84 times, 8.82 -> 7.68; the wine glass's 818-row level, 2.84
+  // times (a thin shell's graph fills more), solved directly was slower (setup and solve) and stays
+  // a smoothed level. direct_rows bounds the symbolic analysis that decides it (an ordering and a
+  // column count, once per candidate level and build): with 4,096 the 3D dam break's setup grew
+  // 6 % (with 1,000: 4-5 %, the larger factorisations included).
   int direct_rows = 1000;
   double direct_fill = 2.5;
   int max_levels = 12;
@@ -119,7 +121,7 @@ class AmgPreconditioner {
   // particles joined or left the free surface): old_row[i] is row i's row in the last matrix, or
   // -1 for an unknown that was none there. Level 0's prolongator keeps the rows of the unknowns that
   // stay; an unknown that is new gets the row of its strongest neighbour that stayed (the largest
-  // |a_ij|, the first of equal ones), so that a smooth error reaches it through the coarse levels
+  // |a_ij|, the first of equal ones in the row's stored order, by column), so that a smooth error reaches it through the coarse levels
   // as it reaches that neighbour, or an empty row where no neighbour stayed; the coarse levels
   // stay. (Empty rows for every new unknown took the unit test's wave 11 iterations against a fresh
   // build's 7; the borrowed rows take 9.) The rows
@@ -131,6 +133,10 @@ class AmgPreconditioner {
   std::size_t builds() const { return builds_; }
   // Level `level`'s prolongator (rows: that level's unknowns), for tests.
   const CsrMatrix& prolongator(int level) const { return levels_[static_cast<std::size_t>(level)].P; }
+  // The entries of level `level`'s operator, and of the coarsest level's factor L (below its unit
+  // diagonal), for tests.
+  std::size_t nonzeros(int level) const { return levels_[static_cast<std::size_t>(level)].A.nonzeros(); }
+  std::size_t coarse_factor_entries() const { return coarse_.factor_entries(); }
   // z = M^-1 r: one symmetric V-cycle. z is resized. Returns r.z, summed in the cycle's last pass
   // (in a fixed block order: the same thread count gives the same bits).
   double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
@@ -166,13 +172,24 @@ class AmgPreconditioner {
   std::vector<Level> levels_;  // the first used_ are this build's
   std::size_t used_ = 0;
   std::size_t builds_ = 0;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
-  Eigen::SparseMatrix<double> coarse_matrix_;  // the coarsest level's operator, as the factor reads it
+  // Eigen's LDL^T with the factor's size readable after the symbolic analysis alone (matrixL()
+  // asserts a numeric factorisation): analyzePattern sizes L's storage to its entries.
+  struct CoarseFactor : Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> {
+    std::size_t factor_entries() const { return static_cast<std::size_t>(m_matrix.nonZeros()); }
+  };
+  CoarseFactor coarse_;
+  // The coarsest level's operator as the factor reads it (kept, with its capacity, between builds:
+  // the coarsest level's entries, about 6 bytes a particle in the 3D tank at 0.008 m).
+  Eigen::SparseMatrix<double> coarse_matrix_;
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
   std::size_t analysed_level_ = kNone;  // the level of this build coarse_ holds the analysis of
   // Setup scratch, kept between builds.
   std::vector<int> aggregate_, first_pass_, strong_start_, strong_;
-  CsrMatrix remapped_;  // remap's new fine prolongator, swapped with level 0's (capacity kept)
+  // remap's new fine prolongator, swapped with level 0's: both keep their capacity, so a flow that
+  // remaps holds a second fine prolongator (about 4 entries, 48 bytes, an unknown in 3D; the
+  // memory figure's tank at rest never remaps). In place, as before session 20, a borrowed row
+  // could overwrite a row not yet moved.
+  CsrMatrix remapped_;
   std::vector<GalerkinScratch> galerkin_;  // one per block of coarse rows
   std::vector<double> diag_, row_max_, filtered_diag_, row_lambda_;
   std::vector<Eigen::Triplet<double>> coarse_entries_;

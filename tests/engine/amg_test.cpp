@@ -155,13 +155,19 @@ TEST_CASE("A coarse level whose factor is cheap is solved directly and ends the 
   CHECK(coarsest > static_cast<std::size_t>(defaults.coarse_rows));
   CHECK(coarsest <= static_cast<std::size_t>(defaults.direct_rows));
   CHECK(direct.levels() < all_smoothed.levels());
+  // The factor that decided it: within the default bound, beyond the tighter one.
+  const double fill = static_cast<double>(direct.coarse_factor_entries()) /
+                      static_cast<double>(direct.nonzeros(direct.levels() - 1));
+  INFO("the coarsest level's factor holds " << fill << " times its entries");
+  CHECK(fill <= defaults.direct_fill);
+  CHECK(fill > filled.direct_fill);
   CHECK(all_smoothed.rows(all_smoothed.levels() - 1) <= static_cast<std::size_t>(defaults.coarse_rows));
   // Above the levels that differ the hierarchies are the same, so the fill bound alone decided.
   for (int l = 0; l < direct.levels(); ++l) CHECK(direct.rows(l) == all_smoothed.rows(l));
   CHECK(too_filled.levels() == all_smoothed.levels());
   check_symmetric_positive(direct, A.rows());
   // The exact coarse correction converges faster: a smaller residual after the same iterations
-  // (this small case needs 8 either way to 1e-8; the tanks' larger ones lose 10-12 %).
+  // (this small case needs 8 either way to 1e-8; the tanks' larger ones lose 10-13 %).
   const Solve with_direct = solve_with(A, &direct);
   REQUIRE(with_direct.summary.converged);
   CHECK(with_direct.true_residual <= 1.01e-8);
