@@ -8,9 +8,9 @@
 // as the resolution grows, which is what a cost per particle-step independent of the particle
 // count needs.
 //
-// A hierarchy is built, then kept for a few steps while the particles move (refresh, remap: only the
-// fine level's smoother and row map are set up anew; ppe.cpp decides when to rebuild). Smoother: l1 hybrid Gauss-Seidel (Baker, Falgout,
-// Kolev & Yang 2011): Gauss-Seidel inside one contiguous block of rows per thread, Jacobi with the
+// A hierarchy is built, then kept for a few steps while the particles move (refresh, remap: only
+// the fine level's smoother and row map are set up anew; ppe.cpp decides when to rebuild).
+// Smoother: l1 hybrid Gauss-Seidel (Baker, Falgout, Kolev & Yang 2011): Gauss-Seidel inside one contiguous block of rows per thread, Jacobi with the
 // l1 row sum added to the diagonal across blocks, forward before the coarse correction and backward
 // after it, so the V-cycle is symmetric (CG needs that) and convergent whatever the block split,
 // and a run with a fixed thread count is bit-for-bit repeatable. Coarsest level: sparse LDL^T.
@@ -121,12 +121,12 @@ class AmgPreconditioner {
   // particles joined or left the free surface): old_row[i] is row i's row in the last matrix, or
   // -1 for an unknown that was none there. Level 0's prolongator keeps the rows of the unknowns that
   // stay; an unknown that is new gets the row of its strongest neighbour that stayed (the largest
-  // |a_ij|, the first of equal ones in the row's stored order, by column), so that a smooth error reaches it through the coarse levels
-  // as it reaches that neighbour, or an empty row where no neighbour stayed; the coarse levels
-  // stay. (Empty rows for every new unknown took the unit test's wave 11 iterations against a fresh
-  // build's 7; the borrowed rows take 9.) The rows
-  // that stay must keep their order (old_row increasing where it is >= 0: both matrices number
-  // their unknowns in particle order; a negative entry is a new unknown). Builds anew when the last
+  // |a_ij|, the first of equal ones in the row's stored order, by column), so that a smooth error
+  // reaches it through the coarse levels as it reaches that neighbour, or an empty row where no
+  // neighbour stayed; the coarse levels stay. (Empty rows for every new unknown took the unit
+  // test's wave 11 iterations against a fresh build's 7; the borrowed rows take 9.) The rows that
+  // stay must keep their order (old_row increasing where it is >= 0: both matrices number their
+  // unknowns in particle order; a negative entry is a new unknown). Builds anew when the last
   // hierarchy has one level (its direct solve is of the old matrix) or old_row does not fit.
   bool remap(const SparseRows& A, const std::vector<int>& old_row);
   // Full builds so far (build() itself, or refresh/remap falling back to it).

@@ -210,9 +210,10 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
       fresh = amg_stale_ || amg_age_ + 1 >= o.amg_reuse_steps;
       const std::size_t builds_before = amg_.builds();
       bool ok;
+      const bool same_unknowns = amg_particles_ == particle_of_;
       if (fresh) {
         ok = amg_.build(S);
-      } else if (amg_particles_ == particle_of_) {
+      } else if (same_unknowns) {
         ok = amg_.refresh(S);
       } else {
         // Some particles joined or left the free surface: the unknowns that stay keep their rows of
@@ -229,7 +230,7 @@ PpeResult PressureSolver<D>::solve(const Model<D>& model, double dt, const std::
       // refresh and remap build anew when they cannot reuse (one level, a map out of order): that
       // is a fresh hierarchy, whose iterations the next steps are judged against.
       fresh = amg_.builds() != builds_before;
-      amg_particles_ = particle_of_;  // the rows of the hierarchy's fine level
+      if (!same_unknowns) amg_particles_ = particle_of_;  // the rows of the hierarchy's fine level
       if (fresh) {
         amg_age_ = 0;
       } else {
