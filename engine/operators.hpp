@@ -386,9 +386,15 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
   }, [](std::size_t a, std::size_t b) { return a + b; });
 }
 
-// Eq. 22-23, artificial viscosity: <grad Q>_i = C_i sum Q_ij r_ij w / r^2 with the pair pressure
-// Q_ij = -alpha rho l0 c (u_ij . r_ij) / |r_ij| for approaching pairs (u_ij . r_ij < 0), else 0.
-// (The printed eq. 23 has the sign of an attraction; Q must be positive in compression.)
+// Eq. 22-23, artificial viscosity: <grad Q>_i = C_i sum Q_ij r_ij w / r^2 (the gradient of eq. 4
+// with Q_ij in place of P_j - P_i) with the pair pressure
+//   Q_ij = -alpha rho c l0 (u_ij . r_ij) / |r_ij|^2   (Pa)
+// for approaching pairs (u_ij . r_ij < 0), else 0: rho c times the closing speed u_ij . r_ij/|r_ij|,
+// scaled by alpha l0/|r_ij| (von Neumann-Richtmyer's linear term, Monaghan's SPH form). The printed
+// eq. 23 gives alpha rho l0 c (u_ij . r_ij) as Q_ij, Pa m^2, and the sign of an attraction; Q must
+// be a pressure, positive in compression (docs/decisions.md, "Artificial viscosity").
+// Before session 21 slosh divided by |r_ij| once (Pa m): the term was |r_ij|/(1 m), 1/50 to 1/200
+// at l0 = 5-20 mm, of this one, and weakened as l0 shrank.
 template <int D>
 void artificial_viscosity_gradient(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
                                    const VirtualPoints<D>* walls, const std::vector<Mat<D>>& C,
@@ -400,7 +406,7 @@ void artificial_viscosity_gradient(const Model<D>& model, const std::vector<Vec<
     auto pair = [&](const Vec<D>& r, double d, double w, const Vec<D>& uj) {
       const double closing = (uj - u[i]).dot(r);
       if (closing >= 0.0) return;
-      const double Q = -q * closing / d;
+      const double Q = -q * closing / (d * d);
       g += (Q * w / (d * d)) * r;
     };
     for_each_neighbour(model, pos, list, i, [&](int j, const Vec<D>& r, double d, double w) { pair(r, d, w, u[j]); });

@@ -373,3 +373,39 @@ TEMPLATE_TEST_CASE_SIG("the lattice divergence's vector sums give the scalar sum
     REQUIRE(ua[p] == u[p]);
   }
 }
+
+TEST_CASE("artificial viscosity: a pressure that repels approaching pairs, doubling when lengths halve", "[operators]") {
+  // Two particles on x, j at distance d from i and closing at speed v. With C_i = I the gradient is
+  // Q w(d) / d^2 (r_j - r_i), Q = alpha rho c l0 v / d (Pa): a pressure whose gradient points at j,
+  // so -grad Q / rho pushes i away from j.
+  const double c = 20.0;  // m/s, given so that it does not depend on a fluid height
+  const double v = 0.5;   // m/s closing speed
+  auto grad_q = [&](double l0, double d, double closing) {
+    ModelOptions o;
+    o.l0 = l0;
+    o.av_sound_speed = c;
+    const Model<2> model = compile_model<2>(o, FluidOptions{}, Vec<2>::Zero(), 1.0);
+    const std::vector<Vec<2>> pts{Vec<2>::Zero(), Vec<2>(d, 0.0)};
+    const std::vector<Vec<2>> u{Vec<2>::Zero(), Vec<2>(-closing, 0.0)};
+    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    const std::vector<Mat<2>> C(2, Mat<2>::Identity());
+    std::vector<Vec<2>> out;
+    artificial_viscosity_gradient<2>(model, pts, list, nullptr, C, u, out);
+    const double q = o.av_alpha * model.fluid.density * c * l0 * closing / d;  // Pa
+    return std::make_pair(out[0], q * kernel_weight(d, model.re) / d);  // gradient, expected x component
+  };
+  // Round-off of a handful of products and quotients.
+  constexpr double kRelTolerance = 1e-12;
+  const double l0 = 0.01;
+  const auto [g, expected] = grad_q(l0, 1.3 * l0, v);
+  CHECK(g.x() == Approx(expected).epsilon(kRelTolerance));
+  CHECK(g.x() > 0.0);  // towards j: -grad Q drives i away
+  CHECK(g.y() == 0.0);
+  // A pressure's gradient over the same configuration at half the size is twice as steep.
+  const auto [g_half, expected_half] = grad_q(0.5 * l0, 0.65 * l0, v);
+  CHECK(g_half.x() == Approx(2.0 * g.x()).epsilon(kRelTolerance));
+  CHECK(expected_half == Approx(2.0 * expected).epsilon(kRelTolerance));
+  // Separating pairs feel nothing.
+  const auto [g_sep, unused] = grad_q(l0, 1.3 * l0, -v);
+  CHECK(g_sep.norm() == 0.0);
+}
