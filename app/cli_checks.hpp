@@ -23,4 +23,25 @@ inline CLI::Validator positive() {
       "> 0");
 }
 
+// A finite number (CLI::Range lets nan through: every comparison with it is false). Applied to each
+// element of a list option.
+inline CLI::Validator finite() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double x = std::stod(text, &used);
+          if (used == text.size() && std::isfinite(x)) return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a finite number, got '" + text + "'";
+      },
+      "finite");
+}
+
+// A file name that is not empty.
+inline CLI::Validator non_empty() {
+  return CLI::Validator([](std::string& text) -> std::string { return text.empty() ? "must name a file, got ''" : ""; }, "FILE");
+}
+
 }  // namespace slosh::app

@@ -40,14 +40,15 @@ int main(int argc, char** argv) {
   cm->add_option("FILE", check.file, "Mesh file (any format assimp reads: STL, OBJ, PLY, OFF, glTF, ...)")->required();
   cm->add_option("--l0", check.options.l0, "Particle spacing (m) for the hard-spot checks and the particle count")->check(slosh::app::positive());
   cm->add_option("--scale", check.scale, "Multiply coordinates by this (0.001 for millimetres)")->check(slosh::app::positive());
-  auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(CLI::Range(0.0, 1.0));
-  auto* fh = cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->excludes(fr);
+  auto* fr = cm->add_option("--fill-ratio", fill_ratio, "Fill to this fraction of the mesh's height (z)")->check(slosh::app::finite() & CLI::Range(0.0, 1.0));
+  auto* fh = cm->add_option("--fill-height", fill_height, "Fill to this height z (m, after scaling)")->check(slosh::app::finite())->excludes(fr);
   cm->add_flag("--open", check.options.open_wall, "The mesh is an open wall (a baffle or plate, closed = false in a scene): its rim's "
                "boundary edges and its orientation are expected")->excludes(fr)->excludes(fh);
   cm->add_flag("--json", check.json, "Machine-readable report");
   cm->add_option("--preview", check.preview_out, "Write a PNG of the mesh with problem edges marked: boundary red, non-manifold magenta, "
-                 "inconsistent orientation orange, degenerate triangles yellow");
-  cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL");
+                 "inconsistent orientation orange, degenerate triangles yellow")->check(slosh::app::non_empty());
+  cm->add_option("--repair", check.repair_out, "Write a repaired mesh (weld, drop degenerate, orient consistently and outward) as binary STL")
+      ->check(slosh::app::non_empty());
 
   const auto render_commands = slosh::app::add_render_commands(app);
 

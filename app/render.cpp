@@ -22,18 +22,18 @@ std::function<int()> add_render_commands(CLI::App& app) {
                                              "with --footage, compare with camera frames (side-by-side, overlay, IoU)");
   r->add_option("RUN", s->cmd.run_dir, "Run folder (written by slosh run; may still be running)")->required();
   r->add_option("--out,-o", s->cmd.out_dir, "Output folder (default RUN/render, or RUN/compare with --footage)");
-  r->add_option("--times", s->cmd.times, "Only the frames nearest these times (s), e.g. --times 0.73,0.94")->delimiter(',');
+  r->add_option("--times", s->cmd.times, "Only the frames nearest these times (s), e.g. --times 0.73,0.94")->delimiter(',')->check(slosh::app::finite());
   r->add_option("--every", s->cmd.every, "Every Nth frame")->check(slosh::app::positive());
   r->add_option("--mode", s->mode, "spheres (shaded particles) or surface (smoothed liquid surface)");
   r->add_option("--field", s->field, "Particle colour: pressure, speed, free_surface or none");
   r->add_option("--range", s->range, "Colour range MIN,MAX in the field's unit (default: 0.5 % .. 99.5 % quantiles of the frames)")
-      ->delimiter(',')->expected(2);
+      ->delimiter(',')->expected(2)->check(slosh::app::finite());
   r->add_option("--walls", s->walls, "opaque (near side cut away), translucent, edges or none");
   r->add_option("--camera", s->preset, "Camera preset: front, side, top or iso (2D: front)");
-  r->add_option("--position", s->position, "Camera position X,Y,Z (m)")->delimiter(',')->expected(3);
-  r->add_option("--target", s->target, "Camera target X,Y,Z (m)")->delimiter(',')->expected(3);
-  r->add_option("--up", s->up, "Camera up X,Y,Z")->delimiter(',')->expected(3);
-  r->add_option("--fov", s->fov, "Vertical field of view (degrees)")->check(CLI::Range(0.1, 179.0));
+  r->add_option("--position", s->position, "Camera position X,Y,Z (m)")->delimiter(',')->expected(3)->check(slosh::app::finite());
+  r->add_option("--target", s->target, "Camera target X,Y,Z (m)")->delimiter(',')->expected(3)->check(slosh::app::finite());
+  r->add_option("--up", s->up, "Camera up X,Y,Z")->delimiter(',')->expected(3)->check(slosh::app::finite());
+  r->add_option("--fov", s->fov, "Vertical field of view (degrees)")->check(slosh::app::finite() & CLI::Range(0.1, 179.0));
   r->add_option("--ride-with", s->ride_with, "world (fixed camera) or tank (moves with wall 0)");
   r->add_option("--width", s->width, "Image width (px)")->check(CLI::Range(1, 8192));
   r->add_option("--height", s->height, "Image height (px)")->check(CLI::Range(1, 8192));

@@ -6,6 +6,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -239,6 +240,10 @@ void smoothstep5(double u, double& s, double& ds, double& dds) {
 }
 
 MotionTable read_motion_table(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(fmt::format("{}: is {}, not a motion file (a CSV of time and motion)", path,
+                                 std::filesystem::is_directory(path, ec) ? "a folder" : "not a regular file (a device or a pipe)"));
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open the motion file (check the path; it is resolved against the scene's folder)", path));
   MotionTable table;

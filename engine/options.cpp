@@ -22,7 +22,8 @@ void validate(const ModelOptions& m, const FluidOptions& f) {
           "must be >= 0 s (0 holds the reference density from the first step)", m.reference_ramp_time);
   require(m.reorder_interval >= 0, "model.reorder_interval", "must be >= 0 (steps between particle sorts; 0 never sorts)", m.reorder_interval);
   require(finite(m.courant) && m.courant > 0.0 && m.courant <= 1.0, "model.courant", "the Courant number must lie in (0, 1]; the paper uses 0.2", m.courant);
-  require(finite(m.dt_max) && m.dt_max >= 0.0, "simulation.dt_max", "must be >= 0 s (0 picks the gravity-wave bound)", m.dt_max);
+  require(finite(m.dt_max) && (m.dt_max == 0.0 || m.dt_max >= kShortestStep), "simulation.dt_max",
+          fmt::format("must be 0 (the gravity-wave bound) or at least {} s", kShortestStep), m.dt_max);
   require(finite(m.viscous_dt_ratio) && m.viscous_dt_ratio > 0.0, "model.viscous_dt_ratio", "must be > 0", m.viscous_dt_ratio);
   require(finite(m.gamma) && m.gamma >= 0.0 && m.gamma <= 1.0, "model.gamma", "the source blending must lie in [0, 1]; the paper uses 0.01..0.05", m.gamma);
   require(finite(m.ppe_tolerance) && m.ppe_tolerance > 0.0 && m.ppe_tolerance < 1.0, "model.ppe_tolerance", "must lie in (0, 1)", m.ppe_tolerance);

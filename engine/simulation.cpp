@@ -13,6 +13,9 @@ namespace {
 // The domain is the walls' bounding box widened by this many re on every side: a particle beyond
 // it has left the tank (open tanks included: splashes above the rim stay within).
 constexpr double kDomainMarginRe = 4.0;
+// The most cells the neighbour search's grid may have: 2^27, 512 MB of cell offsets, far beyond any
+// tank this project models (the wine glass's grid has under a million) and within an int.
+constexpr double kMostGridCells = 134217728.0;
 }  // namespace
 
 template <int D>
@@ -26,6 +29,21 @@ Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> parti
   for (const Vec<D>& p : particles_.position) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
   domain_lo_ = lo - Vec<D>::Constant(margin);
   domain_hi_ = hi + Vec<D>::Constant(margin);
+  {
+    // The cell grid spans the domain; its cell count is an int, and its offsets take 4 bytes a cell.
+    double cells = 1.0;
+    std::string dims;
+    for (int a = 0; a < D; ++a) {
+      const double c = std::max(1.0, std::ceil((domain_hi_[a] - domain_lo_[a]) / model_.list_radius));
+      cells *= c;
+      dims += fmt::format("{}{:.0f}", a ? " x " : "", c);
+    }
+    if (!(cells <= kMostGridCells))
+      throw InputError(fmt::format("the domain (the walls' bounds, what a moving wall sweeps, and the fluid) spans {} cells of the "
+                                   "neighbour search, {:.3g} m each: more than {:.0f}. Look for a mesh in millimetres (give the wall "
+                                   "scale = 0.001), a motion that carries the tank far away, or an l0 far too small for the tank",
+                                   dims, model_.list_radius, kMostGridCells));
+  }
   grid_.setup(domain_lo_, domain_hi_, model_.list_radius);
   contacts_.resize(particles_.size());
   if (particles_.id.size() != particles_.size()) {  // a set filled field by field: ids are the seed order

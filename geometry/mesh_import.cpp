@@ -268,6 +268,8 @@ TriangleMesh load_mesh(const std::string& path, double scale, bool join_vertices
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(fmt::format("{}: mesh file not found; check the path (relative paths are taken from the scene file's folder)", path));
   if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: is a folder, not a mesh file", path));
+  // A device or a pipe (/dev/zero) would be read without end.
+  if (!fs::is_regular_file(path, ec)) throw InputError(fmt::format("{}: is not a regular file (a device or a pipe), not a mesh file", path));
   if (fs::file_size(path, ec) == 0) throw InputError(fmt::format("{}: mesh file is empty; export the tank again", path));
   if (!(scale > 0.0) || !std::isfinite(scale)) throw InputError(fmt::format("{}: scale must be a positive number, got {}", path, scale));
 

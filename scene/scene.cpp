@@ -35,6 +35,11 @@ bool is_plain_name(const std::string& name) {
   return true;
 }
 
+// A scene's name is the default run folder's (runs/NAME): one path component, below runs/.
+bool is_folder_name(const std::string& name) {
+  return !name.empty() && name != "." && name != ".." && name.find_first_of(std::string("/\\\0", 3)) == std::string::npos;
+}
+
 const char* type_name(const Value& v) {
   switch (v.type()) {
     case toml::value_t::boolean: return "a boolean";
@@ -63,6 +68,7 @@ class Reader {
     return t_.as_table().at(key);
   }
   std::string key_name(const std::string& key) const { return section_.empty() ? key : section_ + "." + key; }
+  const std::string& section() const { return section_; }
 
   double number(const std::string& key, double fallback) { return has(key) ? number(key) : (used_.insert(key), fallback); }
   double number(const std::string& key) {
@@ -83,7 +89,11 @@ class Reader {
     if (!has(key)) return (used_.insert(key), fallback);
     const Value& v = require(key);
     if (!v.is_integer()) throw type(key, v, "an integer");
-    return static_cast<int>(v.as_integer());
+    const auto value = v.as_integer();
+    if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+      throw InputError(fmt::format("{}: {} = {} is out of range (a whole number between {} and {})", where(v), key_name(key), value,
+                                   std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+    return static_cast<int>(value);
   }
   bool boolean(const std::string& key, bool fallback) {
     if (!has(key)) return (used_.insert(key), fallback);
@@ -195,6 +205,7 @@ engine::MotionSpec read_motion(const Value& v, const std::string& section, const
     m.acceleration = r.number("acceleration");
   } else {
     const std::string file = r.string("file");
+    if (file.empty()) throw InputError(fmt::format("{}: {}.file is empty: give the motion table's path", where(r.raw("file")), r.section()));
     m.file = std::filesystem::path(file).is_absolute() ? file : (folder / file).string();
   }
   m.ramp = r.number("ramp", 0.0);
@@ -259,6 +270,7 @@ std::string as_run(Value root, const Scene& scene, const std::filesystem::path& 
   auto absolute_file = [&](Value& table) {
     if (!table.is_table() || !table.contains("file") || !table.at("file").is_string()) return;
     const std::string file = table.at("file").as_string();
+    if (file.empty()) return;  // refused below, with its line
     if (!fs::path(file).is_absolute()) table.as_table()["file"] = fs::absolute(folder / file).lexically_normal().string();
   };
   if (root.is_table() && root.contains("walls") && root.at("walls").is_array())
@@ -335,6 +347,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (version != kFormatVersion)
     throw InputError(fmt::format("{}: format = {} is not supported; this slosh reads format {}", path, version, kFormatVersion));
   scene.name = top.string("name", fs::path(path).stem().string());
+  if (top.has("name") && !is_folder_name(scene.name))
+    throw InputError(fmt::format("{}: name = \"{}\" names the default run folder, runs/NAME: give a name without '/' or '\\' "
+                                 "that is not empty, \".\" or \"..\"", where(top.raw("name")), scene.name));
   scene.dimension = top.integer("dimension", 2);
   if (scene.dimension != 2 && scene.dimension != 3)
     throw InputError(fmt::format("{}: dimension = {} must be 2 or 3", where(top.raw("dimension")), scene.dimension));
@@ -445,6 +460,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         }
       } else {
         const std::string file = w.string("file");
+        if (file.empty()) throw InputError(fmt::format("{}: walls.{}.file is empty: give the mesh file's path", where(w.raw("file")), k));
         spec.file = fs::path(file).is_absolute() ? file : (folder / file).string();
         spec.scale = w.number("scale", 1.0);
         spec.is_closed = w.boolean("closed", true);
@@ -528,8 +544,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (top.has("output")) {
     Reader out(top.raw("output"), "output", path);
     scene.frame_interval = out.number("frame_interval", scene.frame_interval);
-    if (!(scene.frame_interval > 0.0))
-      throw InputError(fmt::format("{}: output.frame_interval = {} must be a positive time in seconds", where(out.raw("frame_interval")), scene.frame_interval));
+    if (!(scene.frame_interval >= engine::kShortestStep))
+      throw InputError(fmt::format("{}: output.frame_interval = {} must be a time of at least {} s (a million a second): the "
+                                   "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",
+                                   where(out.raw("frame_interval")), scene.frame_interval, engine::kShortestStep));
     if (out.has("frame_times")) {
       const Value& v = out.raw("frame_times");
       scene.frame_times_where = where(v);
@@ -540,8 +558,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       std::sort(scene.frame_times.begin(), scene.frame_times.end());
     }
     scene.probe_interval = out.number("probe_interval", scene.probe_interval);
-    if (!(scene.probe_interval > 0.0))
-      throw InputError(fmt::format("{}: output.probe_interval = {} must be a positive time in seconds", where(out.raw("probe_interval")), scene.probe_interval));
+    if (!(scene.probe_interval >= engine::kShortestStep))
+      throw InputError(fmt::format("{}: output.probe_interval = {} must be a time of at least {} s (a million a second): the "
+                                   "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",
+                                   where(out.raw("probe_interval")), scene.probe_interval, engine::kShortestStep));
     out.finish();
   }
   // [[probes]]

@@ -71,10 +71,31 @@ expect_option_error() {  # name, expected text, args...
   echo "ok   $name: $(head -1 <<<"$msg")"
 }
 expect_option_error threads-zero "greater than 0, got '0'" run "$good" --threads 0 --out "$work/t0"
-expect_option_error unknown-option "" run "$good" --no-such-option
+expect_option_error unknown-option "no-such-option" run "$good" --no-such-option
 expect_option_error no-scene "SCENE" run
 [ -e "$work/t0" ] && { echo "FAIL threads-zero: left a run folder behind"; fail=1; }
 expect_option_error empty-out "an empty path" run "$good" --out ""
+# Values far outside what a run can use, refused before anything runs. An output interval near zero
+# never let the output clock move on (the run hung, deaf to SIGTERM); a tiny dt cap blew a tank at
+# rest up; a 64-bit integer was cut to 32 bits; an empty file path, a device as a mesh, a scene name
+# that leaves runs/, and a domain too large for the neighbour grid (a mesh in millimetres) each
+# ended in a raw library error, a hang or a silently odd run.
+expect_error frame-interval-tiny "output.frame_interval = 1e-300 must be a time of at least 1e-06 s" "$good" --set output.frame_interval=1e-300
+expect_error probe-interval-tiny "output.probe_interval = 1e-09 must be a time of at least 1e-06 s" "$good" --set output.probe_interval=1e-9
+expect_error dt-max-tiny "simulation.dt_max = 1e-12 is not allowed: must be 0 (the gravity-wave bound) or at least 1e-06 s" "$good" --set simulation.dt_max=1e-12
+expect_error integer-range "dimension = 4294967298 is out of range" "$good" --set dimension=4294967298
+expect_error name-escapes 'name = "../escaped" names the default run folder' "$good" --set 'name="../escaped"'
+sed 's/^max = \[0.2, 0.2\]/max = [1e4, 1e4]/; s/kind = "tank"/kind = "box"\nmin = [0.0, 0.0]\nmax = [0.1, 0.1]/; /fill_height/d' "$good" > "$work/huge.toml"
+expect_error domain-huge "cells of the neighbour search" "$work/huge.toml"
+printf 'format = 1\ndimension = 3\n[simulation]\nl0 = 0.04\nend_time = 0.01\n[fluid.region]\nkind = "tank"\nfill_height = 0.12\n[[walls]]\nshape = "mesh"\nfile = ""\n' > "$work/empty-file.toml"
+expect_error mesh-file-empty "walls.0.file is empty" "$work/empty-file.toml"
+sed 's#file = ""#file = "/dev/zero"#' "$work/empty-file.toml" > "$work/device.toml"
+expect_error mesh-file-device "/dev/zero: is not a regular file" "$work/device.toml"
+expect_option_error check-mesh-device "/dev/zero: is not a regular file" check-mesh /dev/zero
+expect_option_error render-nan-position "must be a finite number, got 'nan'" render "$work" --position nan,0,0
+expect_option_error render-nan-fov "must be a finite number, got 'nan'" render "$work" --fov nan
+expect_option_error check-mesh-nan-fill "must be a finite number, got 'nan'" check-mesh /dev/zero --fill-height nan
+expect_option_error check-mesh-empty-repair "must name a file" check-mesh /dev/zero --repair ""
 "$slosh" run --help > /dev/null || { echo "FAIL run --help"; fail=1; }
 # --version names the build: the version and the commit it was built from.
 version=$("$slosh" --version) && grep -Eq '^slosh [0-9]+\.[0-9]+\.[0-9]+ \((commit [0-9a-f]{12}|unknown commit)' <<<"$version" \

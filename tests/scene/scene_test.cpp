@@ -135,9 +135,13 @@ TEST_CASE("bad scenes are errors that name the file, the line and the key", "[sc
     CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"walls.0.max=[0.4, -1e999]"}), Catch::Contains("-1e308 or less"));
     CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"simulation.dt_max=nan"}), Catch::Contains("dt_max = nan is not a finite"));
   }
-  SECTION("an output interval of 0 names its key and line, or its --set") {
+  SECTION("an output interval of 0, or below the shortest step, names its key and line, or its --set") {
     const std::string p = test::write_temp("interval.toml", kValid + "[output]\nframe_interval = 0.05\nprobe_interval = 0.0\n");
-    CHECK_THROWS_WITH(scene::load_scene(p), Catch::StartsWith(p + ":21: output.probe_interval = 0 must be a positive time"));
+    CHECK_THROWS_WITH(scene::load_scene(p), Catch::StartsWith(p + ":21: output.probe_interval = 0 must be a time of at least 1e-06 s"));
+    // The shortest interval itself is allowed, a hair below it is not.
+    CHECK_NOTHROW(scene::load_scene(test::write_temp("ok.toml", kValid), {"output.probe_interval=1e-6"}));
+    CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"output.probe_interval=0.99e-6"}),
+                      Catch::Contains("output.probe_interval = 9.9e-07 must be a time of at least 1e-06 s"));
     CHECK_THROWS_WITH(scene::load_scene(test::write_temp("ok.toml", kValid), {"output.frame_interval=0"}),
                       Catch::StartsWith("--set output.frame_interval: output.frame_interval = 0"));
   }
