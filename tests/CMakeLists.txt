@@ -27,8 +27,11 @@ add_executable(slosh_tests
 target_link_libraries(slosh_tests PRIVATE slosh_scene slosh_output slosh_engine slosh_render Catch2::Catch2)
 target_include_directories(slosh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(slosh_tests PRIVATE SLOSH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME unit COMMAND slosh_tests "~[slow]")
-add_test(NAME validation COMMAND slosh_tests "[slow]")
+add_test(NAME unit COMMAND slosh_tests "~[slow]" --warn NoTests)
+add_test(NAME validation COMMAND slosh_tests "[slow]" --warn NoTests)
+# A hung test fails instead of holding CI to its 90 minutes: each takes under 2 minutes on this
+# project's 2-core machine (unit about 70 s, validation about 10 s).
+set_tests_properties(unit validation PROPERTIES TIMEOUT 900)
 add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:slosh>)
 add_test(NAME cli_run_contract COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_contract.sh $<TARGET_FILE:slosh>)
 add_test(NAME hard_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hard_cases.sh $<TARGET_FILE:slosh>)

@@ -56,6 +56,8 @@ RunResult run_small_tank(const std::string& extra = "", int steps_limit = -1) {
   int samples = 0;
   while (sim.time() < sc.end_time && (steps_limit < 0 || static_cast<int>(sim.steps()) < steps_limit)) {
     const engine::StepReport rep = sim.step(1e300);
+    // A refused step leaves the time where it was: without this the loop would never end.
+    REQUIRE_FALSE(rep.collapsed);
     r.lost += rep.lost + rep.nonfinite;
     if (rep.lost + rep.nonfinite) break;
     for (const auto& v : sim.particles().velocity) r.max_speed = std::max(r.max_speed, v.norm());

@@ -174,3 +174,55 @@ TEST_CASE("mesh import: missing, empty and garbage files are clear errors", "[ge
   { std::FILE* f = std::fopen(garbage.c_str(), "w"); std::fputs("v 0 0 0\nv 1 0 0\nl 1 2\n", f); std::fclose(f); }
   CHECK_THROWS_WITH(load_mesh(garbage, 1.0), Catch::Contains("no triangles") || Catch::Contains("cannot be read"));
 }
+
+TEST_CASE("the oracles' closest points are optimal by a test that does not use them", "[geometry]") {
+  // The brute-force checks above and in walls_test.cpp use closest_point_on_triangle and
+  // closest_point_on_segment, as the indexes do; this checks those two against the definition. q is
+  // the nearest point of a convex set T to p exactly when q lies in T and (p - q) . (x - q) <= 0 for
+  // every x in T; the left side is linear in x, so T's vertices suffice.
+  // Points within [-3, 3]^3, vertices within [-1, 1]^3: the sums below are of terms up to about 10,
+  // whose round-off is about 1e-15 each.
+  constexpr double kRoundOff = 1e-12;  // m^2: an area or a dot product of such points
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto vec3 = [&] { return Eigen::Vector3d(u(rng), u(rng), u(rng)); };
+  auto area = [](const Eigen::Vector3d& x, const Eigen::Vector3d& y, const Eigen::Vector3d& z) { return 0.5 * (y - x).cross(z - x).norm(); };
+  int face = 0, edge = 0, vertex = 0;  // where the nearest point fell: every region must be met
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d a = vec3(), b = vec3();
+    // One triangle in ten a sliver (its third vertex near the line ab).
+    const Eigen::Vector3d c = k % 10 ? vec3() : Eigen::Vector3d(a + 0.7 * (b - a) + 1e-3 * vec3());
+    const Eigen::Vector3d p = 3.0 * vec3();
+    const Eigen::Vector3d q = closest_point_on_triangle(p, a, b, c);
+    // In T: in its plane, and the three triangles q makes with the edges fill T's area exactly
+    // (outside, they cover more than T).
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    REQUIRE(std::abs(n.dot(q - a)) <= kRoundOff * std::max(1.0, n.norm()));
+    const double sub[3] = {area(q, b, c), area(a, q, c), area(a, b, q)};
+    REQUIRE(sub[0] + sub[1] + sub[2] - area(a, b, c) <= kRoundOff);
+    for (const Eigen::Vector3d& x : {a, b, c}) REQUIRE((p - q).dot(x - q) <= kRoundOff);
+    const int on_edges = (sub[0] <= kRoundOff) + (sub[1] <= kRoundOff) + (sub[2] <= kRoundOff);
+    if ((q - a).norm() == 0.0 || (q - b).norm() == 0.0 || (q - c).norm() == 0.0) ++vertex;
+    else if (on_edges > 0) ++edge;
+    else ++face;
+  }
+  CHECK(face > 100);
+  CHECK(edge > 100);
+  CHECK(vertex > 100);
+  // Segments in 2D: q on ab (collinear, between its ends), and optimal against both ends.
+  std::uniform_real_distribution<double> u2(-1.0, 1.0);
+  int interior = 0, ends = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector2d a(u2(rng), u2(rng)), b(u2(rng), u2(rng)), p(3.0 * u2(rng), 3.0 * u2(rng));
+    const Eigen::Vector2d q = closest_point_on_segment(p, a, b), e = b - a, w = q - a;
+    REQUIRE(std::abs(e.x() * w.y() - e.y() * w.x()) <= kRoundOff);
+    REQUIRE(w.dot(e) >= -kRoundOff);
+    REQUIRE(w.dot(e) <= e.squaredNorm() + kRoundOff);
+    REQUIRE((p - q).dot(a - q) <= kRoundOff);
+    REQUIRE((p - q).dot(b - q) <= kRoundOff);
+    if (q == a || q == b) ++ends;
+    else ++interior;
+  }
+  CHECK(interior > 100);
+  CHECK(ends > 100);
+}
