@@ -39,11 +39,6 @@ void CellGrid<D>::build(const std::vector<Vec<D>>& positions) {
   sorted.resize(n);
   fill.assign(cell_start.begin(), cell_start.end() - 1);
   for (std::size_t i = 0; i < n; ++i) sorted[fill[particle_cell[i]]++] = static_cast<int>(i);
-  sorted_coord.resize(D * n);
-  parallel_for(n, [&](std::size_t s) {
-    const Vec<D>& p = positions[static_cast<std::size_t>(sorted[s])];
-    for (int a = 0; a < D; ++a) sorted_coord[static_cast<std::size_t>(a) * n + s] = p[a];
-  });
 }
 
 template struct CellGrid<2>;

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -30,10 +29,6 @@ struct CellGrid {
   std::vector<int> sorted;         // particle indices ordered by cell
   std::vector<int> particle_cell;  // cell of each particle
   std::vector<int> fill;           // scratch for the counting sort
-  // m, the built positions in the order of `sorted`, one axis after another (axis a of entry s at
-  // a * N + s): a search reads its candidates' coordinates contiguously instead of through
-  // `sorted` (build_neighbour_list). Valid for the positions of the last build only.
-  std::vector<double> sorted_coord;
 
   void setup(const Vec<D>& lo, const Vec<D>& hi, double cell_size);
   int cell_of(const Vec<D>& p) const;
@@ -122,9 +117,6 @@ struct NeighbourList {
 // when it grows, so that a slow drift of the room does not reallocate every step.)
 inline constexpr double kBlockSpareFraction = 0.01;
 inline constexpr std::size_t kBlockSpareEntries = 256;
-// Candidates whose distances build_neighbour_list takes in one branch-free pass (a fixed array on
-// the stack; a row of three 3D cells holds about 50 particles at rest).
-inline constexpr std::size_t kSearchChunk = 64;
 
 // Builds the list of all j != i with |r_j - r_i| < radius and keep(i, j), in a fixed order (by
 // cell, then by index), so that sums over neighbours are repeatable. keep filters pairs while the
@@ -145,50 +137,15 @@ bool build_neighbour_list(const CellGrid<D>& grid, const std::vector<Vec<D>>& po
   const double r2 = radius * radius;
   list.offsets.resize(n + 1);
   list.offsets[0] = 0;
-  assert(grid.sorted.size() == n && grid.sorted_coord.size() == D * n);
-  // Every neighbour of i in a fixed order (CellGrid::for_each_near_range). The distance cut runs
-  // first over a chunk of candidates without a branch, on the grid's coordinates in cell order
-  // (contiguous: no load through `sorted`), and writes the hits' places; only the hits then meet
-  // the index and keep(). About one candidate in five is a neighbour in 3D, scattered through each
-  // range, so a branch per candidate was mispredicted often (the list was a fifth of a 3D step).
-  // The squared distance is summed axis by axis as Eigen's squaredNorm sums it, so the list is the
-  // one a per-candidate test of (r_j - r_i).squaredNorm() < radius^2 gives, bit for bit.
+  // Every neighbour of i in a fixed order (CellGrid::for_each_near_range).
   auto visit = [&](std::size_t i, auto&& f) {
     const Vec<D> p = positions[i];
+    const Vec<D>* const pos = positions.data();
     const int* const sorted = grid.sorted.data();
-    const double* const x = grid.sorted_coord.data();
-    const double* const y = x + n;
-    const double* const z = (D == 3) ? y + n : nullptr;
-    const double px = p[0], py = p[1], pz = (D == 3) ? p[D - 1] : 0.0;
     grid.for_each_near_range(p, radius, [&](int begin, int end) {
-      if constexpr (D == 2) {
-        for (int s = begin; s < end; ++s) {
-          const double dx = x[s] - px, dy = y[s] - py;
-          if (dx * dx + dy * dy < r2) {
-            const int j = sorted[s];
-            if (static_cast<std::size_t>(j) != i && keep(i, static_cast<std::size_t>(j))) f(j);
-          }
-        }
-        return;
-      }
-      std::array<int, kSearchChunk> hit;
-      for (int from = begin; from < end; from += static_cast<int>(kSearchChunk)) {
-        const int to = std::min(end, from + static_cast<int>(kSearchChunk));
-        int hits = 0;
-        for (int s = from; s < to; ++s) {
-          const double dx = x[s] - px, dy = y[s] - py;
-          double d2 = dx * dx + dy * dy;
-          if constexpr (D == 3) {
-            const double dz = z[s] - pz;
-            d2 += dz * dz;
-          }
-          hit[static_cast<std::size_t>(hits)] = s;
-          hits += d2 < r2 ? 1 : 0;
-        }
-        for (int h = 0; h < hits; ++h) {
-          const int j = sorted[hit[static_cast<std::size_t>(h)]];
-          if (static_cast<std::size_t>(j) != i && keep(i, static_cast<std::size_t>(j))) f(j);
-        }
+      for (int s = begin; s < end; ++s) {
+        const int j = sorted[s];
+        if ((pos[j] - p).squaredNorm() < r2 && static_cast<std::size_t>(j) != i && keep(i, static_cast<std::size_t>(j))) f(j);
       }
     });
   };
