@@ -5,6 +5,10 @@
 
 namespace slosh::scene {
 
+// The shortest step cap (simulation.dt_max, an output interval) a scene may give, as a fraction of
+// the gravity-wave step C l0 / sqrt(2 g H): build_setup refuses shorter ones (build.cpp says why).
+inline constexpr double kShortestStepFraction = 0.25;
+
 // A wall's polygons in its body frame, kept for the run folder (rendering) and the force probes.
 struct WallMesh {
   std::string name;

@@ -544,6 +544,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (top.has("output")) {
     Reader out(top.raw("output"), "output", path);
     scene.frame_interval = out.number("frame_interval", scene.frame_interval);
+    if (out.has("frame_interval")) scene.frame_interval_where = where(out.raw("frame_interval"));
     if (!(scene.frame_interval >= engine::kShortestStep))
       throw InputError(fmt::format("{}: output.frame_interval = {} must be a time of at least {} s (a million a second): the "
                                    "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",
@@ -558,6 +559,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
       std::sort(scene.frame_times.begin(), scene.frame_times.end());
     }
     scene.probe_interval = out.number("probe_interval", scene.probe_interval);
+    if (out.has("probe_interval")) scene.probe_interval_where = where(out.raw("probe_interval"));
     if (!(scene.probe_interval >= engine::kShortestStep))
       throw InputError(fmt::format("{}: output.probe_interval = {} must be a time of at least {} s (a million a second): the "
                                    "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",

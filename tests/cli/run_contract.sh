@@ -47,7 +47,7 @@ msg=$("$slosh" run "$root/scenarios/dambreak-2d.toml" --out "$work/short-solve" 
 grep -q "the pressure solve did not reach its tolerance" <<<"$msg" || { echo "FAIL: an unconverged PPE went unreported: $msg"; exit 1; }
 # A probe interval shorter than the stable step limits the step: every interval gets its row.
 "$slosh" run "$root/scenarios/hydrostatic-90-2d.toml" --out "$work/fine-probes" -q --set simulation.l0=0.04 \
-  --set simulation.end_time=0.01 --set output.probe_interval=0.0002
+  --set simulation.end_time=0.01 --set output.probe_interval=0.001
 /usr/bin/python3 -c 'import json, sys; s = json.load(open(sys.argv[1] + "/summary.json")); rows = len(open(sys.argv[1] + "/probes.csv").readlines()) - 1
 assert s["dt_bound_steps"]["output"] == s["steps"] and rows == s["steps"] + 1, (s["dt_bound_steps"], s["steps"], rows)' "$work/fine-probes" \
   || { echo "FAIL: a probe interval below the step did not limit it"; exit 1; }

@@ -243,6 +243,18 @@ TEST_CASE("a scene's dt_max only lowers the step, and a step never outlasts the 
   CHECK(r.dt == interval);
   CHECK(r.bound == engine::DtBound::output);
   CHECK(sim.step(1e300).bound == engine::DtBound::maximum);
+  // A cap below kShortestStepFraction of the stable step (dt_max or an output interval) is refused,
+  // naming its key; at the fraction itself it is taken.
+  const double dt_gw = setup.model.dt_gravity_wave;
+  for (const char* key : {"simulation.dt_max", "output.probe_interval", "output.frame_interval"}) {
+    const scene::Scene at = scene::load_scene(test::write_temp("cap.toml", small_tank()),
+                                              {fmt::format("{}={:.17g}", key, scene::kShortestStepFraction * dt_gw * (1 + 1e-12))});
+    CHECK_NOTHROW(scene::build_setup<2>(at));
+    const scene::Scene below = scene::load_scene(test::write_temp("cap.toml", small_tank()),
+                                                 {fmt::format("{}={:.17g}", key, 0.9 * scene::kShortestStepFraction * dt_gw)});
+    CHECK_THROWS_WITH(scene::build_setup<2>(below), Catch::StartsWith(fmt::format("--set {}: {} = ", key, key)) &&
+                                                        Catch::Contains("of the stable step"));
+  }
 }
 
 TEST_CASE("the initial state carries its free surface, as the first step finds it", "[engine]") {
