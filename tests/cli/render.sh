@@ -33,7 +33,7 @@ check "--times renders only the nearest frame" '[ "$(ls "$work/sel")" = "frame-0
 # Frames are unevenly spaced (the first step past each interval, then the end state at 0.05 s):
 # a time between two frames, beyond half their mean gap from both, still has its nearest frame.
 "$slosh" render "$work/run" -q --times 0.033 --out "$work/between"
-check "--times between two frames renders the nearer" '[ "$(ls "$work/between" | grep -c png)" -eq 1 ]'
+check "--times between two frames renders the nearer" '[ "$(ls "$work/between")" = "frame-000002.png" ]'
 "$slosh" render "$work/run" -q --every 2 --out "$work/every" --field free_surface
 check "--every 2" '[ -e "$work/every/frame-000000.png" ] && [ ! -e "$work/every/frame-000001.png" ] && [ -e "$work/every/frame-000002.png" ]'
 

@@ -103,10 +103,14 @@ TEST_CASE("Laplacian of a quadratic field: exact on a lattice, refined form clos
       CHECK(err_std < 1e-10);
       CHECK(err_ref < 1e-10);
     } else {
-      // The error scales with the jitter: a relative error of a few times the jitter at most.
-      constexpr double kErrorPerJitter = 4.0;
-      CHECK(err_ref < kErrorPerJitter * jitter);
-      CHECK(err_ref <= err_std);
+      // The standard form's error is first order in the jitter and large (0.39 rms at 5 %: the
+      // second moments lose their isotropy); the refined form removes that part and leaves 0.013
+      // (this fixed-seed lattice). Bounds at about twice the refined error and at a tenth of the
+      // standard one: a correction that stopped working (L_i = 0) fails both.
+      constexpr double kRefinedErrorPerJitter = 0.5;
+      constexpr double kRefinedOverStandard = 0.1;
+      CHECK(err_ref < kRefinedErrorPerJitter * jitter);
+      CHECK(err_ref < kRefinedOverStandard * err_std);
     }
   }
 }

@@ -157,8 +157,10 @@ TEST_CASE("check-mesh counts the fill of an open tank with the winding number", 
   const MeshReport r = check_mesh(open, o, false);
   CHECK(r.verdict == Verdict::unusable);  // still not a tank slosh run accepts
   REQUIRE(r.fill_estimated);
-  // Lattice cell centres at (i + 1/2)/40: exactly 20 layers below z = 0.5.
-  CHECK(r.fluid_volume == Approx(0.5).margin(1.0 / o.open_fill_cells));
+  // Lattice cell centres at (i + 1/2)/40: exactly 20 layers below z = 0.5, so the volume is 0.5 to
+  // round-off (a layer more or less would be 0.025 off).
+  constexpr double kVolumeRoundOff = 1e-12;  // m^3
+  CHECK(r.fluid_volume == Approx(0.5).margin(kVolumeRoundOff));
   CHECK(r.particles_estimate == Approx(r.fluid_volume / (0.05 * 0.05 * 0.05)));
 }
 
