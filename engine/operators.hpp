@@ -393,8 +393,11 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
 // scaled by alpha l0/|r_ij| (von Neumann-Richtmyer's linear term, Monaghan's SPH form). The printed
 // eq. 23 gives alpha rho l0 c (u_ij . r_ij) as Q_ij, Pa m^2, and the sign of an attraction; Q must
 // be a pressure, positive in compression (docs/decisions.md, "Artificial viscosity").
-// Before session 21 slosh divided by |r_ij| once (Pa m): the term was |r_ij|/(1 m), 1/50 to 1/200
-// at l0 = 5-20 mm, of this one, and weakened as l0 shrank.
+// Before session 21 slosh divided by |r_ij| once (Pa m): the term was |r_ij|/(1 m) of this one,
+// 1/200 to 1/25 at l0 = 5-20 mm (|r_ij| from l0 to 2 l0), and weakened as l0 shrank. Monaghan adds
+// 0.01 h^2 to |r_ij|^2 against pairs far closer than a spacing; here the collision model parts
+// pairs closer than its distance (about 0.85 l0) and the wall guard keeps a particle 0.1 l0 from a
+// wall (its mirror points 0.2 l0 away), so 1/|r_ij|^2 stays bounded and the term has no floor.
 template <int D>
 void artificial_viscosity_gradient(const Model<D>& model, const std::vector<Vec<D>>& pos, const NeighbourList& list,
                                    const VirtualPoints<D>* walls, const std::vector<Mat<D>>& C,

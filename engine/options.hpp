@@ -18,8 +18,8 @@ enum class Preconditioner { automatic, jacobi, incomplete_cholesky, incomplete_l
 enum class Packing { lattice, close_packed, automatic };
 enum class InitialPressure { hydrostatic, zero };
 
-// s, the shortest time step a scene may ask for (simulation.dt_max, and the output intervals, on
-// which the step lands): a million steps a simulated second. The number-density source of the
+// s, the shortest time step a scene may ask for (simulation.dt_max, and the output intervals, which
+// cap the step): a million steps a simulated second. The number-density source of the
 // pressure equation scales as 1/dt^2, and a user's dt cap a thousand times below the gravity-wave
 // bound turned a tank at rest into a blown-up state; a floating-point interval near zero never let
 // the output clock advance (an endless loop).

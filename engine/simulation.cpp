@@ -13,7 +13,8 @@ namespace {
 // The domain is the walls' bounding box widened by this many re on every side: a particle beyond
 // it has left the tank (open tanks included: splashes above the rim stay within).
 constexpr double kDomainMarginRe = 4.0;
-// The most cells the neighbour search's grid may have: 2^27, 512 MB of cell offsets, far beyond any
+// The most cells the neighbour search's grid may have: 2^27, 1 GB of cell offsets and the sort's
+// fill (4 bytes each a cell), far beyond any
 // tank this project models (the wine glass's grid has under a million) and within an int.
 constexpr double kMostGridCells = 134217728.0;
 }  // namespace

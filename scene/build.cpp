@@ -167,24 +167,31 @@ Setup<D> build_setup(const Scene& scene) {
                                          scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
                                          setup.model.dt_gravity_wave, scene.model.l0, height));
   {
-    // The step is capped by dt_max and by the output intervals (every interval gets its row and
-    // frame). Far below the gravity-wave step the pressure equation goes wrong: its sources scale
-    // as 1/dt and 1/dt^2, and a 2D tank at rest (l0 = 0.01 m, step 7.1e-4 s) was sound with the step
-    // at 1/4 of it over 0.5 s, read 0 Pa on its floor once at 1/7, blew up (every pressure 0, the
-    // fluid at metres a second) at 1/14 and below, with either reference packing, and a 0.3 s
-    // reference ramp did not save it (docs/validation.md, session 21). Such a cap is refused.
-    const double shortest = kShortestStepFraction * setup.model.dt_gravity_wave;
-    auto refuse_cap = [&](const std::string& where, const char* key, double cap) {
+    // The step is capped by C l0 / sqrt(2 g H), by dt_max and by the output intervals (every
+    // interval gets its row and frame). Far below the crossing time l0 / sqrt(2 g H) the pressure
+    // equation goes wrong: its sources scale as 1/dt and 1/dt^2, and a 2D tank at rest (l0 = 0.01 m,
+    // crossing time 3.6e-3 s, C = 0.2) was sound with the step at 0.05 of it over 0.5 s, read 0 Pa on
+    // its floor once at 0.029, blew up (every pressure 0, the fluid at metres a second) at 0.014 and
+    // below, with either reference packing, and a 0.3 s reference ramp did not save it; so did
+    // model.courant = 0.01 (docs/validation.md, session 21). Such a cap is refused.
+    // Measured against the crossing time l0 / sqrt(2 g H), not against the Courant step, so that
+    // model.courant cannot move the bound: it is a cap of its own (C times the crossing time).
+    const double crossing = setup.model.dt_gravity_wave / scene.model.courant;
+    const double shortest = kShortestStepOfCrossing * crossing;
+    auto refuse_cap = [&](const std::string& where, const char* key, double cap, const char* unit, double value) {
       if (!(cap < shortest)) return;
-      throw InputError(fmt::format("{}: {} = {:.3g} s caps the time step at {:.2g} of the stable step C l0 / sqrt(2 g H) = {:.3g} s "
-                                   "(l0 = {} m, fluid height {:.3g} m): below {} of it the pressure solve blows a resting tank up. Give at "
-                                   "least {:.3g} s, or a finer l0 (the stable step shrinks with it)",
-                                   where.empty() ? scene.path : where, key, cap, cap / setup.model.dt_gravity_wave,
-                                   setup.model.dt_gravity_wave, scene.model.l0, height, kShortestStepFraction, shortest));
+      throw InputError(fmt::format("{}: {} = {:.3g}{} caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at "
+                                   "the free-fall speed takes to cross a spacing (l0 = {} m, fluid height {:.3g} m): below {} of it "
+                                   "the pressure solve blows a resting tank up. Give {}",
+                                   where.empty() ? scene.path : where, key, value, unit, cap / crossing, crossing, scene.model.l0, height,
+                                   kShortestStepOfCrossing,
+                                   *unit ? fmt::format("a cap of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)", shortest)
+                                         : fmt::format("a Courant number of at least {}", kShortestStepOfCrossing)));
     };
-    if (scene.model.dt_max > 0.0) refuse_cap(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max);
-    refuse_cap(scene.probe_interval_where, "output.probe_interval", scene.probe_interval);
-    refuse_cap(scene.frame_interval_where, "output.frame_interval", scene.frame_interval);
+    refuse_cap(scene.courant_where, "model.courant", setup.model.dt_gravity_wave, "", scene.model.courant);
+    if (scene.model.dt_max > 0.0) refuse_cap(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max, " s", scene.model.dt_max);
+    refuse_cap(scene.probe_interval_where, "output.probe_interval", scene.probe_interval, " s", scene.probe_interval);
+    refuse_cap(scene.frame_interval_where, "output.frame_interval", scene.frame_interval, " s", scene.frame_interval);
   }
   {
     // The run ends at its first step past end_time, at most one step (dt_max) beyond it: a frame

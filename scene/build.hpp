@@ -5,9 +5,10 @@
 
 namespace slosh::scene {
 
-// The shortest step cap (simulation.dt_max, an output interval) a scene may give, as a fraction of
-// the gravity-wave step C l0 / sqrt(2 g H): build_setup refuses shorter ones (build.cpp says why).
-inline constexpr double kShortestStepFraction = 0.25;
+// The shortest step cap a scene may give (model.courant's C l0 / sqrt(2 g H), simulation.dt_max, an
+// output interval), as a fraction of the crossing time l0 / sqrt(2 g H): build_setup refuses
+// shorter ones (build.cpp says why). 0.05 is a quarter of the default Courant step (C = 0.2).
+inline constexpr double kShortestStepOfCrossing = 0.05;
 
 // A wall's polygons in its body frame, kept for the run folder (rendering) and the force probes.
 struct WallMesh {

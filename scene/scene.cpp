@@ -347,9 +347,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   if (version != kFormatVersion)
     throw InputError(fmt::format("{}: format = {} is not supported; this slosh reads format {}", path, version, kFormatVersion));
   scene.name = top.string("name", fs::path(path).stem().string());
-  if (top.has("name") && !is_folder_name(scene.name))
-    throw InputError(fmt::format("{}: name = \"{}\" names the default run folder, runs/NAME: give a name without '/' or '\\' "
-                                 "that is not empty, \".\" or \"..\"", where(top.raw("name")), scene.name));
+  if (!is_folder_name(scene.name))
+    throw InputError(fmt::format("{}: name = \"{}\"{} names the default run folder, runs/NAME: give a name without '/' or '\\' "
+                                 "that is not empty, \".\" or \"..\"", top.has("name") ? where(top.raw("name")) : path, scene.name,
+                                 top.has("name") ? "" : " (the scene file's name)"));
   scene.dimension = top.integer("dimension", 2);
   if (scene.dimension != 2 && scene.dimension != 3)
     throw InputError(fmt::format("{}: dimension = {} must be 2 or 3", where(top.raw("dimension")), scene.dimension));
@@ -496,6 +497,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     o.reorder_interval = m.integer("reorder_interval", o.reorder_interval);
     o.wall_reuse_distance = m.number("wall_reuse_distance", o.wall_reuse_distance);
     o.courant = m.number("courant", o.courant);
+    if (m.has("courant")) scene.courant_where = where(m.raw("courant"));
     {
       const std::string rp = m.choice("reference_packing", "auto", {"auto", "close_packed", "lattice"});
       o.reference_packing = rp == "lattice" ? engine::Packing::lattice : rp == "close_packed" ? engine::Packing::close_packed : engine::Packing::automatic;
@@ -547,7 +549,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (out.has("frame_interval")) scene.frame_interval_where = where(out.raw("frame_interval"));
     if (!(scene.frame_interval >= engine::kShortestStep))
       throw InputError(fmt::format("{}: output.frame_interval = {} must be a time of at least {} s (a million a second): the "
-                                   "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",
+                                   "step is capped at the interval, and a pressure solve of shorter steps is not what slosh is made for",
                                    where(out.raw("frame_interval")), scene.frame_interval, engine::kShortestStep));
     if (out.has("frame_times")) {
       const Value& v = out.raw("frame_times");
@@ -562,7 +564,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     if (out.has("probe_interval")) scene.probe_interval_where = where(out.raw("probe_interval"));
     if (!(scene.probe_interval >= engine::kShortestStep))
       throw InputError(fmt::format("{}: output.probe_interval = {} must be a time of at least {} s (a million a second): the "
-                                   "step lands on every output time, and a pressure solve of shorter steps is not what slosh is made for",
+                                   "step is capped at the interval, and a pressure solve of shorter steps is not what slosh is made for",
                                    where(out.raw("probe_interval")), scene.probe_interval, engine::kShortestStep));
     out.finish();
   }

@@ -84,7 +84,8 @@ expect_error frame-interval-tiny "output.frame_interval = 1e-300 must be a time 
 expect_error probe-interval-tiny "output.probe_interval = 1e-09 must be a time of at least 1e-06 s" "$good" --set output.probe_interval=1e-9
 expect_error dt-max-tiny "simulation.dt_max = 1e-12 is not allowed: must be 0 (the gravity-wave bound) or at least 1e-06 s" "$good" --set simulation.dt_max=1e-12
 # A step cap far below the stable step blew a tank at rest up (exit 0, every pressure 0).
-expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.018 of the stable step" "$good" --set output.probe_interval=5e-5
+expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.0035 of the time l0 / sqrt(2 g H)" "$good" --set output.probe_interval=5e-5
+expect_error courant-small "model.courant = 0.01 caps the time step at 0.01 of the time l0 / sqrt(2 g H)" "$good" --set model.courant=0.01
 expect_error integer-range "dimension = 4294967298 is out of range" "$good" --set dimension=4294967298
 expect_error name-escapes 'name = "../escaped" names the default run folder' "$good" --set 'name="../escaped"'
 sed 's/^max = \[0.2, 0.2\]/max = [1e4, 1e4]/; s/kind = "tank"/kind = "box"\nmin = [0.0, 0.0]\nmax = [0.1, 0.1]/; /fill_height/d' "$good" > "$work/huge.toml"

@@ -243,18 +243,27 @@ TEST_CASE("a scene's dt_max only lowers the step, and a step never outlasts the 
   CHECK(r.dt == interval);
   CHECK(r.bound == engine::DtBound::output);
   CHECK(sim.step(1e300).bound == engine::DtBound::maximum);
-  // A cap below kShortestStepFraction of the stable step (dt_max or an output interval) is refused,
-  // naming its key; at the fraction itself it is taken.
-  const double dt_gw = setup.model.dt_gravity_wave;
+  // A cap below kShortestStepOfCrossing of the crossing time l0 / sqrt(2 g H) (dt_max or an output
+  // interval) is refused, naming its key; at the fraction itself it is taken. The bound does not
+  // move with model.courant, whose own step C l0 / sqrt(2 g H) is held to it too.
+  const double crossing = setup.model.dt_gravity_wave / big.model.courant;
+  const double shortest = scene::kShortestStepOfCrossing * crossing;
   for (const char* key : {"simulation.dt_max", "output.probe_interval", "output.frame_interval"}) {
-    const scene::Scene at = scene::load_scene(test::write_temp("cap.toml", small_tank()),
-                                              {fmt::format("{}={:.17g}", key, scene::kShortestStepFraction * dt_gw * (1 + 1e-12))});
+    const scene::Scene at = scene::load_scene(test::write_temp("cap.toml", small_tank()), {fmt::format("{}={:.17g}", key, shortest * (1 + 1e-12))});
     CHECK_NOTHROW(scene::build_setup<2>(at));
-    const scene::Scene below = scene::load_scene(test::write_temp("cap.toml", small_tank()),
-                                                 {fmt::format("{}={:.17g}", key, 0.9 * scene::kShortestStepFraction * dt_gw)});
+    const scene::Scene below = scene::load_scene(test::write_temp("cap.toml", small_tank()), {fmt::format("{}={:.17g}", key, 0.9 * shortest)});
     CHECK_THROWS_WITH(scene::build_setup<2>(below), Catch::StartsWith(fmt::format("--set {}: {} = ", key, key)) &&
-                                                        Catch::Contains("of the stable step"));
+                                                        Catch::Contains("of the time l0 / sqrt(2 g H)"));
+    // A Courant number of 1 does not raise the bound: the same cap is still taken.
+    const scene::Scene wide = scene::load_scene(test::write_temp("cap.toml", small_tank()),
+                                                {fmt::format("{}={:.17g}", key, shortest * (1 + 1e-12)), "model.courant=1"});
+    CHECK_NOTHROW(scene::build_setup<2>(wide));
   }
+  // A small Courant number is a short step too: C = 0.01 made this kind of tank blow up.
+  const scene::Scene slow = scene::load_scene(test::write_temp("cap.toml", small_tank()), {"model.courant=0.01"});
+  CHECK_THROWS_WITH(scene::build_setup<2>(slow), Catch::StartsWith("--set model.courant: model.courant = 0.01 caps the time step"));
+  const scene::Scene fine = scene::load_scene(test::write_temp("cap.toml", small_tank()), {"model.courant=0.05"});
+  CHECK_NOTHROW(scene::build_setup<2>(fine));
 }
 
 TEST_CASE("the initial state carries its free surface, as the first step finds it", "[engine]") {
