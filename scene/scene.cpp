@@ -35,6 +35,55 @@ bool is_plain_name(const std::string& name) {
   return true;
 }
 
+// Twice an outline's area below this fraction of its longest edge squared is none (collinear
+// vertices, to round-off).
+constexpr double kOutlineAreaRoundOff = 1e-12;
+
+// Whether segments ab and cd share a point (touching counts), by the signs of cross products.
+bool segments_meet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+    return (p - o).x() * (q - o).y() - (p - o).y() * (q - o).x();
+  };
+  auto within = [](const Eigen::Vector2d& o, const Eigen::Vector2d& p, const Eigen::Vector2d& q) {  // q on line op: inside its box
+    return std::min(o.x(), p.x()) <= q.x() && q.x() <= std::max(o.x(), p.x()) && std::min(o.y(), p.y()) <= q.y() && q.y() <= std::max(o.y(), p.y());
+  };
+  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  return (d1 == 0 && within(c, d, a)) || (d2 == 0 && within(c, d, b)) || (d3 == 0 && within(a, b, c)) || (d4 == 0 && within(a, b, d));
+}
+
+// A polygon or prism outline must be a simple one: no repeated consecutive vertex, no two edges
+// that are not neighbours meeting, and (closed) some area. A bow-tie tank ran with the pressure
+// solve missing its tolerance; a degenerate one was refused with a message about its fill.
+void check_outline(const WallSpec& spec, bool closed) {
+  const auto& v = spec.vertices;
+  const std::size_t n = v.size(), edges = closed ? n : n - 1;
+  for (std::size_t i = 0; i < edges; ++i)
+    if (v[i] == v[(i + 1) % n])
+      throw InputError(fmt::format("{}: wall '{}': vertices {} and {} are the same point; drop one", spec.where, spec.name, i, (i + 1) % n));
+  for (std::size_t i = 0; i < edges; ++i)
+    for (std::size_t j = i + 1; j < edges; ++j) {
+      const bool neighbours = j == i + 1 || (closed && i == 0 && j == edges - 1);
+      if (neighbours) continue;
+      if (segments_meet(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]))
+        throw InputError(fmt::format("{}: wall '{}': its outline crosses itself (the edge from vertex {} and the edge from vertex {} "
+                                     "meet); a wall's outline must not cross or touch itself: list the vertices in order around it",
+                                     spec.where, spec.name, i, j));
+    }
+  if (closed) {
+    if (n < 3) throw InputError(fmt::format("{}: wall '{}': a closed outline needs at least 3 vertices", spec.where, spec.name));
+    double area2 = 0.0, size = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d& a = v[i];
+      const Eigen::Vector2d& b = v[(i + 1) % n];
+      area2 += a.x() * b.y() - a.y() * b.x();
+      size = std::max(size, (b - a).norm());
+    }
+    if (!(std::abs(area2) > kOutlineAreaRoundOff * size * size))
+      throw InputError(fmt::format("{}: wall '{}': its outline encloses no area (its vertices lie on one line)", spec.where, spec.name));
+  }
+}
+
 // A scene's name is the default run folder's (runs/NAME): one path component, below runs/.
 bool is_folder_name(const std::string& name) {
   return !name.empty() && name != "." && name != ".." && name.find_first_of(std::string("/\\\0", 3)) == std::string::npos;
@@ -453,7 +502,8 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         if (spec.vertices.size() < 2 || (spec.shape == "prism" && spec.vertices.size() < 3))
           throw InputError(fmt::format("{}: wall '{}' needs at least {} vertices", spec.where, spec.name, spec.shape == "prism" ? 3 : 2));
         if (spec.shape == "polygon") spec.is_closed = w.boolean("closed", true);
-        else {
+        check_outline(spec, spec.shape == "prism" || spec.is_closed);
+        if (spec.shape == "prism") {
           const auto extent = w.numbers("y_range", 2);
           spec.y0 = extent[0];
           spec.y1 = extent[1];

@@ -83,6 +83,14 @@ expect_option_error empty-out "an empty path" run "$good" --out ""
 expect_error frame-interval-tiny "output.frame_interval = 1e-300 must be a time of at least 1e-06 s" "$good" --set output.frame_interval=1e-300
 expect_error probe-interval-tiny "output.probe_interval = 1e-09 must be a time of at least 1e-06 s" "$good" --set output.probe_interval=1e-9
 expect_error dt-max-tiny "simulation.dt_max = 1e-12 is not allowed: must be 0 (the gravity-wave bound) or at least 1e-06 s" "$good" --set simulation.dt_max=1e-12
+# A tank outline that crosses itself ran (a bow-tie: the pressure solve missed its tolerance, exit
+# 0); one with no area got a message about its fill; a repeated vertex is an edge of no length.
+sed 's/^shape = "box"/shape = "polygon"/; s/^min = .*$//; s/^max = \[0.2, 0.2\]/vertices = [[0.0, 0.0], [0.2, 0.0], [0.0, 0.2], [0.2, 0.2]]/' "$good" > "$work/bowtie.toml"
+expect_error outline-crosses "its outline crosses itself (the edge from vertex 1 and the edge from vertex 3 meet)" "$work/bowtie.toml"
+sed 's/^shape = "box"/shape = "polygon"/; s/^min = .*$//; s/^max = \[0.2, 0.2\]/vertices = [[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]/' "$good" > "$work/flat.toml"
+expect_error outline-no-area "its outline encloses no area" "$work/flat.toml"
+sed 's/^shape = "box"/shape = "polygon"/; s/^min = .*$//; s/^max = \[0.2, 0.2\]/vertices = [[0.0, 0.0], [0.2, 0.0], [0.2, 0.0], [0.2, 0.2], [0.0, 0.2]]/' "$good" > "$work/repeat.toml"
+expect_error outline-repeat "vertices 1 and 2 are the same point" "$work/repeat.toml"
 # A step cap far below the stable step blew a tank at rest up (exit 0, every pressure 0).
 expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.0035 of the time l0 / sqrt(2 g H)" "$good" --set output.probe_interval=5e-5
 expect_error courant-small "model.courant = 0.01 caps the time step at 0.01 of the time l0 / sqrt(2 g H)" "$good" --set model.courant=0.01
