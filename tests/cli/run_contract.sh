@@ -95,7 +95,10 @@ cmp -s "$work/run/probes.csv" "$work/again/probes.csv" || { echo "FAIL: a run fr
 cmp -s "$work/mesh/probes.csv" "$work/mesh-again/probes.csv" || { echo "FAIL: a mesh scene run from RUN/scene.toml differs"; exit 1; }
 grep -q '"scene": "hard-mesh-coarse-3d"' "$work/mesh-again/summary.json" || { echo "FAIL: the rerun lost the scene's name"; exit 1; }
 # Running into the scene file's own folder would delete that run: refused.
-if "$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; then echo "FAIL: a run into its scene's folder was accepted"; exit 1; fi
+set +e
+"$slosh" run "$work/mesh/scene.toml" --out "$work/mesh" -q 2> /dev/null; rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "FAIL: a run into its scene's folder gave exit $rc, not 2 (bad input)"; exit 1; }
 [ -s "$work/mesh/probes.csv" ] || { echo "FAIL: the refused run deleted the run it was reading"; exit 1; }
 echo "ok   RUN/scene.toml repeats the run"
 # frames.xdmf shows the walls where they stood (ParaView reads nothing else): every frame is a

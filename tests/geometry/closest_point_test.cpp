@@ -167,11 +167,10 @@ TEST_CASE("2D closest point on segments equals brute force", "[geometry]") {
 
 TEST_CASE("mesh import: missing, empty and garbage files are clear errors", "[geometry]") {
   CHECK_THROWS_WITH(load_mesh("/nonexistent/tank.stl", 1.0), Catch::Contains("not found"));
-  const std::string empty = std::string(std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp") + "/slosh-empty.stl";
-  { std::FILE* f = std::fopen(empty.c_str(), "w"); std::fclose(f); }
+  // In the suite's own temporary folder (a fixed /tmp path collided between runs).
+  const std::string empty = slosh::test::write_temp("slosh-empty.stl", "");
   CHECK_THROWS_WITH(load_mesh(empty, 1.0), Catch::Contains("empty"));
-  const std::string garbage = empty + ".obj";
-  { std::FILE* f = std::fopen(garbage.c_str(), "w"); std::fputs("v 0 0 0\nv 1 0 0\nl 1 2\n", f); std::fclose(f); }
+  const std::string garbage = slosh::test::write_temp("slosh-empty.stl.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n");
   CHECK_THROWS_WITH(load_mesh(garbage, 1.0), Catch::Contains("no triangles") || Catch::Contains("cannot be read"));
 }
 

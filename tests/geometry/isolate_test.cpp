@@ -59,11 +59,7 @@ TEST_CASE("run_isolated ends a child that hangs, crashes or exits without a resu
   CHECK(waited < 5.0);  // the kill is immediate; 5 s only allows for a loaded machine
 
   CHECK(failure_of([]() -> std::string { std::abort(); }, {}) == IsolationError::Reason::crashed);
-  try {
-    run_isolated([]() -> std::string { std::abort(); }, {});
-  } catch (const IsolationError& e) {
-    CHECK_THAT(e.what(), Catch::Contains("SIGABRT"));
-  }
+  CHECK_THROWS_WITH(run_isolated([]() -> std::string { std::abort(); }, {}), Catch::Contains("SIGABRT"));
   CHECK(failure_of([]() -> std::string { ::_exit(3); }, {}) == IsolationError::Reason::crashed);
 }
 
