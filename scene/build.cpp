@@ -188,7 +188,22 @@ Setup<D> build_setup(const Scene& scene) {
                                    *unit ? fmt::format("a cap of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)", shortest)
                                          : fmt::format("a Courant number of at least {}", kShortestStepOfCrossing)));
     };
-    refuse_cap(scene.courant_where, "model.courant", setup.model.dt_gravity_wave, "", scene.model.courant);
+    // The Courant number is compared as itself: C times the crossing time, divided back, could land
+    // an ulp under the bound and refuse C = kShortestStepOfCrossing itself.
+    if (scene.model.courant < kShortestStepOfCrossing)
+      refuse_cap(scene.courant_where, "model.courant", scene.model.courant * crossing, "", scene.model.courant);
+    // The explicit viscous term caps the step at viscous_dt_ratio l0^2 / nu: a short step however it
+    // comes (a very viscous fluid at a fine l0, or a small ratio).
+    if (scene.model.viscosity && scene.fluid.kinematic_viscosity > 0.0) {
+      const double viscous = scene.model.viscous_dt_ratio * scene.model.l0 * scene.model.l0 / scene.fluid.kinematic_viscosity;
+      if (viscous < shortest)
+        throw InputError(fmt::format("{}: the viscous step model.viscous_dt_ratio l0^2 / fluid.viscosity = {} x ({} m)^2 / {} m^2/s = {:.3g} s "
+                                     "caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at the free-fall "
+                                     "speed takes to cross a spacing: below {} of it the pressure solve blows a resting tank up. Give a "
+                                     "larger model.viscous_dt_ratio (0.125 is the explicit diffusion limit) or l0, or a smaller viscosity",
+                                     scene.path, scene.model.viscous_dt_ratio, scene.model.l0, scene.fluid.kinematic_viscosity, viscous,
+                                     viscous / crossing, crossing, kShortestStepOfCrossing));
+    }
     if (scene.model.dt_max > 0.0) refuse_cap(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max, " s", scene.model.dt_max);
     refuse_cap(scene.probe_interval_where, "output.probe_interval", scene.probe_interval, " s", scene.probe_interval);
     refuse_cap(scene.frame_interval_where, "output.frame_interval", scene.frame_interval, " s", scene.frame_interval);

@@ -55,7 +55,10 @@ bool segments_meet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
 // A polygon or prism outline must be a simple one: no repeated consecutive vertex, no two edges
 // that are not neighbours meeting, and (closed) some area. A bow-tie tank ran with the pressure
 // solve missing its tolerance; a degenerate one was refused with a message about its fill.
-void check_outline(const WallSpec& spec, bool closed) {
+void check_outline(WallSpec& spec, bool closed) {
+  // A closed outline written with its first vertex repeated at the end (a common way to write one)
+  // is the same outline without the repeat.
+  if (closed && spec.vertices.size() > 3 && spec.vertices.back() == spec.vertices.front()) spec.vertices.pop_back();
   const auto& v = spec.vertices;
   const std::size_t n = v.size(), edges = closed ? n : n - 1;
   for (std::size_t i = 0; i < edges; ++i)

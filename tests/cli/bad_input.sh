@@ -94,6 +94,7 @@ expect_error outline-repeat "vertices 1 and 2 are the same point" "$work/repeat.
 # A step cap far below the stable step blew a tank at rest up (exit 0, every pressure 0).
 expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.0035 of the time l0 / sqrt(2 g H)" "$good" --set output.probe_interval=5e-5
 expect_error courant-small "model.courant = 0.01 caps the time step at 0.01 of the time l0 / sqrt(2 g H)" "$good" --set model.courant=0.01
+expect_error viscous-step-short "the viscous step model.viscous_dt_ratio l0^2 / fluid.viscosity" "$good" --set model.viscous_dt_ratio=1e-7
 expect_error integer-range "dimension = 4294967298 is out of range" "$good" --set dimension=4294967298
 expect_error name-escapes 'name = "../escaped" names the default run folder' "$good" --set 'name="../escaped"'
 sed 's/^max = \[0.2, 0.2\]/max = [1e4, 1e4]/; s/kind = "tank"/kind = "box"\nmin = [0.0, 0.0]\nmax = [0.1, 0.1]/; /fill_height/d' "$good" > "$work/huge.toml"

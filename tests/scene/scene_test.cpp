@@ -393,3 +393,14 @@ TEST_CASE("a closed wall beside the tank or through its walls is named: a scene 
   // A body inside the tank (an obstacle) is what later closed walls are for: no word.
   CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("inside.toml", with_wall("[0.1, 0.25]", "[0.2, 0.3]")))).warnings.empty());
 }
+
+TEST_CASE("a closed outline may repeat its first vertex at the end; one that crosses itself is refused", "[scene]") {
+  const std::string head = "format = 1\ndimension = 2\n[simulation]\nl0 = 0.02\nend_time = 0.1\n[fluid]\n[fluid.region]\n"
+                           "kind = \"tank\"\nfill_height = 0.1\n[[walls]]\nshape = \"polygon\"\n";
+  const scene::Scene repeated = scene::load_scene(
+      test::write_temp("repeat.toml", head + "vertices = [[0.0, 0.0], [0.3, 0.0], [0.3, 0.3], [0.0, 0.3], [0.0, 0.0]]\n"));
+  REQUIRE(repeated.walls.size() == 1);
+  CHECK(repeated.walls[0].vertices.size() == 4);
+  const std::string p = test::write_temp("bowtie.toml", head + "vertices = [[0.0, 0.0], [0.3, 0.0], [0.0, 0.3], [0.3, 0.3]]\n");
+  CHECK_THROWS_WITH(scene::load_scene(p), Catch::Contains("its outline crosses itself (the edge from vertex 1 and the edge from vertex 3 meet)"));
+}
