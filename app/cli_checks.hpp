@@ -8,17 +8,23 @@
 
 namespace slosh::app {
 
+// Whether text is wholly a finite number, and which.
+inline bool finite_number(const std::string& text, double& x) {
+  try {
+    std::size_t used = 0;
+    x = std::stod(text, &used);
+    return used == text.size() && std::isfinite(x);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 // A number greater than zero (an integer option takes only whole numbers: CLI11 checks that after).
 inline CLI::Validator positive() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        try {
-          std::size_t used = 0;
-          const double x = std::stod(text, &used);
-          if (used == text.size() && std::isfinite(x) && x > 0.0) return {};
-        } catch (const std::exception&) {
-        }
-        return "must be a number greater than 0, got '" + text + "'";
+        double x = 0.0;
+        return finite_number(text, x) && x > 0.0 ? std::string() : "must be a number greater than 0, got '" + text + "'";
       },
       "> 0");
 }
@@ -28,13 +34,8 @@ inline CLI::Validator positive() {
 inline CLI::Validator finite() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        try {
-          std::size_t used = 0;
-          const double x = std::stod(text, &used);
-          if (used == text.size() && std::isfinite(x)) return {};
-        } catch (const std::exception&) {
-        }
-        return "must be a finite number, got '" + text + "'";
+        double x = 0.0;
+        return finite_number(text, x) ? std::string() : "must be a finite number, got '" + text + "'";
       },
       "finite");
 }

@@ -11,7 +11,7 @@ template <int D>
 void CellGrid<D>::setup(const Vec<D>& lo, const Vec<D>& hi, double cell_size) {
   origin = lo;
   cell = cell_size;
-  for (int a = 0; a < D; ++a) dims[a] = std::max(1, static_cast<int>(std::ceil((hi[a] - lo[a]) / cell)));
+  dims = cells_per_axis(lo, hi, cell).template cast<int>();
 }
 
 template <int D>

@@ -30,6 +30,13 @@ struct CellGrid {
   std::vector<int> particle_cell;  // cell of each particle
   std::vector<int> fill;           // scratch for the counting sort
 
+  // Cells along each axis of a grid over [lo, hi] with cells of edge cell_size (at least one), as
+  // doubles, so that a caller can check their product before setup() takes them as ints.
+  static Vec<D> cells_per_axis(const Vec<D>& lo, const Vec<D>& hi, double cell_size) {
+    Vec<D> c;
+    for (int a = 0; a < D; ++a) c[a] = std::max(1.0, std::ceil((hi[a] - lo[a]) / cell_size));
+    return c;
+  }
   void setup(const Vec<D>& lo, const Vec<D>& hi, double cell_size);
   int cell_of(const Vec<D>& p) const;
   void build(const std::vector<Vec<D>>& positions);

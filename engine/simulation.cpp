@@ -14,8 +14,8 @@ namespace {
 // it has left the tank (open tanks included: splashes above the rim stay within).
 constexpr double kDomainMarginRe = 4.0;
 // The most cells the neighbour search's grid may have: 2^27, 1 GB of cell offsets and the sort's
-// fill (4 bytes each a cell), far beyond any
-// tank this project models (the wine glass's grid has under a million) and within an int.
+// fill (4 bytes each a cell), far beyond any tank this project models (the wine glass's grid has
+// under a million) and within an int.
 constexpr double kMostGridCells = 134217728.0;
 }  // namespace
 
@@ -32,13 +32,10 @@ Simulation<D>::Simulation(Model<D> model, WallSet<D> walls, ParticleSet<D> parti
   domain_hi_ = hi + Vec<D>::Constant(margin);
   {
     // The cell grid spans the domain; its cell count is an int, and its offsets take 4 bytes a cell.
-    double cells = 1.0;
+    const Vec<D> per_axis = CellGrid<D>::cells_per_axis(domain_lo_, domain_hi_, model_.list_radius);
+    const double cells = per_axis.prod();
     std::string dims;
-    for (int a = 0; a < D; ++a) {
-      const double c = std::max(1.0, std::ceil((domain_hi_[a] - domain_lo_[a]) / model_.list_radius));
-      cells *= c;
-      dims += fmt::format("{}{:.0f}", a ? " x " : "", c);
-    }
+    for (int a = 0; a < D; ++a) dims += fmt::format("{}{:.0f}", a ? " x " : "", per_axis[a]);
     if (!(cells <= kMostGridCells))
       throw InputError(fmt::format("the domain (the walls' bounds, what a moving wall sweeps, and the fluid) spans {} cells of the "
                                    "neighbour search, {:.3g} m each: more than {:.0f}. Look for a mesh in millimetres (give the wall "

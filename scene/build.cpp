@@ -178,35 +178,38 @@ Setup<D> build_setup(const Scene& scene) {
     // model.courant cannot move the bound: it is a cap of its own (C times the crossing time).
     const double crossing = setup.model.dt_gravity_wave / scene.model.courant;
     const double shortest = kShortestStepOfCrossing * crossing;
-    auto refuse_cap = [&](const std::string& where, const char* key, double cap, const char* unit, double value) {
-      if (!(cap < shortest)) return;
-      throw InputError(fmt::format("{}: {} = {:.3g}{} caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at "
+    // Refuses the cap `what` = `value`, `fraction` of the crossing time; `remedy` says what to give.
+    auto refuse = [&](const std::string& where, const std::string& what, const std::string& value, double fraction,
+                      const std::string& remedy) {
+      throw InputError(fmt::format("{}: {} = {} caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at "
                                    "the free-fall speed takes to cross a spacing (l0 = {} m, fluid height {:.3g} m): below {} of it "
                                    "the pressure solve blows a resting tank up. Give {}",
-                                   where.empty() ? scene.path : where, key, value, unit, cap / crossing, crossing, scene.model.l0, height,
-                                   kShortestStepOfCrossing,
-                                   *unit ? fmt::format("a cap of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)", shortest)
-                                         : fmt::format("a Courant number of at least {}", kShortestStepOfCrossing)));
+                                   where.empty() ? scene.path : where, what, value, fraction, crossing, scene.model.l0, height,
+                                   kShortestStepOfCrossing, remedy));
+    };
+    const std::string finer = fmt::format("a cap of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)", shortest);
+    auto refuse_time = [&](const std::string& where, const char* key, double cap) {
+      if (cap < shortest) refuse(where, key, fmt::format("{:.3g} s", cap), cap / crossing, finer);
     };
     // The Courant number is compared as itself: C times the crossing time, divided back, could land
     // an ulp under the bound and refuse C = kShortestStepOfCrossing itself.
     if (scene.model.courant < kShortestStepOfCrossing)
-      refuse_cap(scene.courant_where, "model.courant", scene.model.courant * crossing, "", scene.model.courant);
+      refuse(scene.courant_where, "model.courant", fmt::format("{:.3g}", scene.model.courant), scene.model.courant,
+             fmt::format("a Courant number of at least {}", kShortestStepOfCrossing));
     // The explicit viscous term caps the step at viscous_dt_ratio l0^2 / nu: a short step however it
     // comes (a very viscous fluid at a fine l0, or a small ratio).
     if (scene.model.viscosity && scene.fluid.kinematic_viscosity > 0.0) {
       const double viscous = scene.model.viscous_dt_ratio * scene.model.l0 * scene.model.l0 / scene.fluid.kinematic_viscosity;
       if (viscous < shortest)
-        throw InputError(fmt::format("{}: the viscous step model.viscous_dt_ratio l0^2 / fluid.viscosity = {} x ({} m)^2 / {} m^2/s = {:.3g} s "
-                                     "caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at the free-fall "
-                                     "speed takes to cross a spacing: below {} of it the pressure solve blows a resting tank up. Give a "
-                                     "larger model.viscous_dt_ratio (0.125 is the explicit diffusion limit) or l0, or a smaller viscosity",
-                                     scene.path, scene.model.viscous_dt_ratio, scene.model.l0, scene.fluid.kinematic_viscosity, viscous,
-                                     viscous / crossing, crossing, kShortestStepOfCrossing));
+        refuse(scene.path, "the viscous step model.viscous_dt_ratio l0^2 / fluid.viscosity",
+               fmt::format("{} x ({} m)^2 / {} m^2/s = {:.3g} s", scene.model.viscous_dt_ratio, scene.model.l0,
+                           scene.fluid.kinematic_viscosity, viscous),
+               viscous / crossing,
+               "a larger model.viscous_dt_ratio (0.125 is the explicit diffusion limit) or l0, or a smaller viscosity");
     }
-    if (scene.model.dt_max > 0.0) refuse_cap(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max, " s", scene.model.dt_max);
-    refuse_cap(scene.probe_interval_where, "output.probe_interval", scene.probe_interval, " s", scene.probe_interval);
-    refuse_cap(scene.frame_interval_where, "output.frame_interval", scene.frame_interval, " s", scene.frame_interval);
+    if (scene.model.dt_max > 0.0) refuse_time(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max);
+    refuse_time(scene.probe_interval_where, "output.probe_interval", scene.probe_interval);
+    refuse_time(scene.frame_interval_where, "output.frame_interval", scene.frame_interval);
   }
   {
     // The run ends at its first step past end_time, at most one step (dt_max) beyond it: a frame

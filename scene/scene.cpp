@@ -598,12 +598,17 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   // [output]
   if (top.has("output")) {
     Reader out(top.raw("output"), "output", path);
-    scene.frame_interval = out.number("frame_interval", scene.frame_interval);
-    if (out.has("frame_interval")) scene.frame_interval_where = where(out.raw("frame_interval"));
-    if (!(scene.frame_interval >= engine::kShortestStep))
-      throw InputError(fmt::format("{}: output.frame_interval = {} must be a time of at least {} s (a million a second): the "
-                                   "step is capped at the interval, and a pressure solve of shorter steps is not what slosh is made for",
-                                   where(out.raw("frame_interval")), scene.frame_interval, engine::kShortestStep));
+    // An output interval (it caps the step): at least engine::kShortestStep, its place kept for build_setup.
+    auto interval = [&](const char* key, double& value, std::string& at) {
+      value = out.number(key, value);
+      if (!out.has(key)) return;
+      at = where(out.raw(key));
+      if (!(value >= engine::kShortestStep))
+        throw InputError(fmt::format("{}: output.{} = {} must be a time of at least {} s (a million a second): the step is capped at "
+                                     "the interval, and a pressure solve of shorter steps is not what slosh is made for",
+                                     at, key, value, engine::kShortestStep));
+    };
+    interval("frame_interval", scene.frame_interval, scene.frame_interval_where);
     if (out.has("frame_times")) {
       const Value& v = out.raw("frame_times");
       scene.frame_times_where = where(v);
@@ -613,12 +618,7 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
         if (!(t >= 0.0)) throw InputError(fmt::format("{}: output.frame_times: {} is not a time >= 0 s", where(v), t));
       std::sort(scene.frame_times.begin(), scene.frame_times.end());
     }
-    scene.probe_interval = out.number("probe_interval", scene.probe_interval);
-    if (out.has("probe_interval")) scene.probe_interval_where = where(out.raw("probe_interval"));
-    if (!(scene.probe_interval >= engine::kShortestStep))
-      throw InputError(fmt::format("{}: output.probe_interval = {} must be a time of at least {} s (a million a second): the "
-                                   "step is capped at the interval, and a pressure solve of shorter steps is not what slosh is made for",
-                                   where(out.raw("probe_interval")), scene.probe_interval, engine::kShortestStep));
+    interval("probe_interval", scene.probe_interval, scene.probe_interval_where);
     out.finish();
   }
   // [[probes]]
