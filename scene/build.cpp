@@ -131,6 +131,10 @@ Setup<D> build_setup(const Scene& scene) {
   }
   const Vec<D> gravity = engine::from3<D>(scene.gravity);
   if (!(gravity.norm() > 0.0)) throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)", scene.path));
+  if (!(gravity.stableNorm() <= kLargestGravity))
+    throw InputError(fmt::format("{}: simulation.gravity has magnitude {:.3g} m/s^2, more than {:.0f} m/s^2 (about 1,000 g): give it in "
+                                 "m/s^2 (Earth's is [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
+                                 scene.gravity_where.empty() ? scene.path : scene.gravity_where, gravity.stableNorm(), kLargestGravity));
   const Vec<D> up = -gravity.normalized();
   std::vector<Vec<D>> points;
   engine::FluidRegion region = scene.region;
@@ -166,8 +170,22 @@ Setup<D> build_setup(const Scene& scene) {
                                          "fluid height {:.3g} m); the step stays at or below that bound (model.courant scales it)",
                                          scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
                                          setup.model.dt_gravity_wave, scene.model.l0, height));
+  // A sinusoidal wall motion caps the step at period / kStepsPerMotionPeriod (build.hpp says why);
+  // the cap is refused below if it is too short.
+  struct MotionCap {
+    std::string where, kind;
+    double period, cap;
+  };
+  std::vector<MotionCap> motion_caps;
+  for (const auto& w : scene.walls)
+    for (const engine::MotionSpec& m : w.motion)
+      if (m.kind.rfind("sinusoidal", 0) == 0 && m.period > 0.0) {
+        const double cap = m.period / kStepsPerMotionPeriod;
+        motion_caps.push_back({m.where, m.kind, m.period, cap});
+        setup.model.dt_max = std::min(setup.model.dt_max, cap);
+      }
   {
-    // The step is capped by C l0 / sqrt(2 g H), by dt_max and by the output intervals (every
+    // The step is capped by C l0 / sqrt(2 g H), by dt_max, by a wall's sinusoid and by the output intervals (every
     // interval gets its row and frame). Far below the crossing time l0 / sqrt(2 g H) the pressure
     // equation goes wrong: its sources scale as 1/dt and 1/dt^2, and a 2D tank at rest (l0 = 0.01 m,
     // crossing time 3.6e-3 s, C = 0.2) was sound with the step at 0.05 of it over 0.5 s, read 0 Pa on
@@ -208,6 +226,12 @@ Setup<D> build_setup(const Scene& scene) {
                "a larger model.viscous_dt_ratio (0.125 is the explicit diffusion limit) or l0, or a smaller viscosity");
     }
     if (scene.model.dt_max > 0.0) refuse_time(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max);
+    for (const MotionCap& m : motion_caps)
+      if (m.cap < shortest)
+        refuse(m.where, fmt::format("motion '{}': its period / {:.0f} steps", m.kind, kStepsPerMotionPeriod),
+               fmt::format("{:.3g} s / {:.0f} = {:.3g} s", m.period, kStepsPerMotionPeriod, m.cap), m.cap / crossing,
+               fmt::format("a period of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)",
+                           kStepsPerMotionPeriod * shortest));
     refuse_time(scene.probe_interval_where, "output.probe_interval", scene.probe_interval);
     refuse_time(scene.frame_interval_where, "output.frame_interval", scene.frame_interval);
   }

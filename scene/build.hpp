@@ -10,6 +10,18 @@ namespace slosh::scene {
 // shorter ones (build.cpp says why). 0.05 is a quarter of the default Courant step (C = 0.2).
 inline constexpr double kShortestStepOfCrossing = 0.05;
 
+// A wall's sinusoidal motion caps the step at its period over this many steps, so a fast shaker is
+// followed rather than sampled a few times a period (a 1 ms period at steps of 3 ms ran to the end,
+// exit 0, on a motion it never saw). 20 steps a period keep a second-order integrator's phase error,
+// (2 pi / 20)^2 / 24, under half a percent a period. A cap this gives below the shortest step
+// (kShortestStepOfCrossing) is refused, naming the motion.
+inline constexpr double kStepsPerMotionPeriod = 20.0;
+
+// The largest gravity a scene may give, m/s^2 (about 1,000 g). Centrifuge tests of tanks run at up
+// to a few hundred g; beyond that the number is a typing slip, and at 1e300 the hydrostatic
+// reference overflowed and the messages that quote heights along gravity read 0 m.
+inline constexpr double kLargestGravity = 1e4;
+
 // A wall's polygons in its body frame, kept for the run folder (rendering) and the force probes.
 struct WallMesh {
   std::string name;

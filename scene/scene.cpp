@@ -419,8 +419,10 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     scene.model.dt_max = s.number("dt_max", 0.0);
     if (s.has("dt_max")) scene.dt_max_where = where(s.raw("dt_max"));
     scene.model.wall_model = s.string("wall_model", "gstop");
-    if (s.has("gravity")) scene.gravity = vec3(s.numbers("gravity", d));
-    else scene.gravity = d == 2 ? Eigen::Vector3d(0, -9.81, 0) : Eigen::Vector3d(0, 0, -9.81);
+    if (s.has("gravity")) {
+      scene.gravity = vec3(s.numbers("gravity", d));
+      scene.gravity_where = where(s.raw("gravity"));
+    } else scene.gravity = d == 2 ? Eigen::Vector3d(0, -9.81, 0) : Eigen::Vector3d(0, 0, -9.81);
     s.finish();
   }
   // [fluid] and [fluid.region]

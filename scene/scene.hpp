@@ -47,7 +47,7 @@ struct Scene {
   double probe_interval = 0.01;  // s between probe rows
   // Where simulation.dt_max, fluid.region.fill_height and output.frame_times were given (file:line
   // or --set; empty when not), for the warnings made after parsing.
-  std::string dt_max_where, fill_height_where, frame_times_where, frame_interval_where, probe_interval_where, courant_where;
+  std::string dt_max_where, gravity_where, fill_height_where, frame_times_where, frame_interval_where, probe_interval_where, courant_where;
   std::vector<WallSpec> walls;
   std::vector<engine::ProbeDefinition> probes;
   std::vector<std::string> overrides;  // the --set arguments applied, in order

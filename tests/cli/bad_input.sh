@@ -91,6 +91,18 @@ sed 's/^shape = "box"/shape = "polygon"/; s/^min = .*$//; s/^max = \[0.2, 0.2\]/
 expect_error outline-no-area "its outline encloses no area" "$work/flat.toml"
 sed 's/^shape = "box"/shape = "polygon"/; s/^min = .*$//; s/^max = \[0.2, 0.2\]/vertices = [[0.0, 0.0], [0.2, 0.0], [0.2, 0.0], [0.2, 0.2], [0.0, 0.2]]/' "$good" > "$work/repeat.toml"
 expect_error outline-repeat "vertices 1 and 2 are the same point" "$work/repeat.toml"
+# A shaker faster than the step (a 1 ms period at steps of 3 ms) ran to its end, exit 0; a period of
+# 1e-300 s and a ramp of 1e-300 s stopped at step 1 on NaN; gravity of 1e300 m/s^2 gave messages
+# with heights of 0 m.
+shake() {  # kind-specific lines of a sinusoidal translation of the tank
+  sed 's/^max = \[0.2, 0.2\]/max = [0.2, 0.2]\n[walls.motion]\nkind = "sinusoidal_translation"\ndirection = [1.0, 0.0]\namplitude = 0.01/' "$good"
+  printf '%s\n' "$@"
+}
+shake 'period = 0.001' > "$work/fast-shaker.toml"
+expect_error shaker-too-fast "fast-shaker.toml:14: motion 'sinusoidal_translation': its period / 20 steps = 0.001 s / 20 = 5e-05 s caps the time step" "$work/fast-shaker.toml"
+shake 'period = 1.0' 'ramp = 1e-300' > "$work/tiny-ramp.toml"
+expect_error ramp-tiny "ramp = 1e-300 s is shorter than the shortest time step (1e-06 s)" "$work/tiny-ramp.toml"
+expect_error gravity-huge "set simulation.gravity: simulation.gravity has magnitude 1e+300 m/s^2, more than 10000 m/s^2" "$good" --set 'simulation.gravity=[0.0, -1e300]'
 # A step cap far below the stable step blew a tank at rest up (exit 0, every pressure 0).
 expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.0035 of the time l0 / sqrt(2 g H)" "$good" --set output.probe_interval=5e-5
 expect_error courant-small "model.courant = 0.01 caps the time step at 0.01 of the time l0 / sqrt(2 g H)" "$good" --set model.courant=0.01

@@ -266,6 +266,28 @@ TEST_CASE("a scene's dt_max only lowers the step, and a step never outlasts the 
   CHECK_NOTHROW(scene::build_setup<2>(fine));
 }
 
+TEST_CASE("a wall's sinusoid caps the step at its period over kStepsPerMotionPeriod, and one too fast is refused", "[engine]") {
+  // A shaker at 1 ms ran to its end at steps of a few ms (exit 0) on a motion it never followed.
+  auto shaken = [](double period) {
+    return small_tank(fmt::format("[[walls.motion]]\nkind = \"sinusoidal_translation\"\ndirection = [1.0, 0.0]\n"
+                                  "amplitude = 0.001\nperiod = {:.17g}\n", period));
+  };
+  const scene::Setup<2> rest = scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", small_tank())));
+  const double crossing = rest.model.dt_gravity_wave / rest.model.options.courant;
+  const double shortest = scene::kShortestStepOfCrossing * crossing;
+  // A slow sinusoid leaves the step alone; a faster one caps it, exactly at period / 20.
+  const double slow = 2.0 * scene::kStepsPerMotionPeriod * rest.model.dt_max;
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(slow)))).model.dt_max == rest.model.dt_max);
+  const double fast = 0.5 * scene::kStepsPerMotionPeriod * rest.model.dt_max;
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(fast)))).model.dt_max ==
+        fast / scene::kStepsPerMotionPeriod);
+  // The cap's floor is the shortest step: at it the scene is taken, below it refused, naming the motion.
+  CHECK_NOTHROW(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(scene::kStepsPerMotionPeriod * shortest * (1 + 1e-12))))));
+  const scene::Scene too_fast = scene::load_scene(test::write_temp("shake.toml", shaken(0.9 * scene::kStepsPerMotionPeriod * shortest)));
+  CHECK_THROWS_WITH(scene::build_setup<2>(too_fast), Catch::Contains("shake.toml:18: motion 'sinusoidal_translation': its period / 20 steps") &&
+                                                         Catch::Contains("Give a period of at least"));
+}
+
 TEST_CASE("the initial state carries its free surface, as the first step finds it", "[engine]") {
   // The run's first frame is the state at t = 0: its surface flags must be set before any step
   // (they were all 0), and be those the first step computes from the same lattice.
