@@ -22,8 +22,10 @@ check_summary() {  # run folder, name
 check_summary "$work/surge" surge-2d
 head -1 "$work/surge/probes.csv" | grep -qx 'time,gauge_right,gauge_left,bottom_right,tank_load.fx,tank_load.fy,tank_load.mz,tank.x,tank.y,tank.angle_deg' \
   || { echo "FAIL surge: probes.csv header: $(head -1 "$work/surge/probes.csv")"; fail=1; }
-awk -F, 'NR > 1 { e = $8 - 0.01 * sin(2 * 3.14159265358979 * $1 / 1.332); if (e < 0) e = -e; if (e > m) m = e }
-         END { if (m > 1e-8) { print "FAIL surge: tank.x off the motion by " m " m"; exit 1 } print "ok   surge: tank.x follows A sin(2 pi t/T) to " m " m" }' \
+# (An empty probes.csv compares nothing: the rows must cover the run, one per 0.005 s probe interval.)
+awk -F, 'NR > 1 { e = $8 - 0.01 * sin(2 * 3.14159265358979 * $1 / 1.332); if (e < 0) e = -e; if (e > m) m = e; rows++ }
+         END { if (rows < 120) { print "FAIL surge: " rows + 0 " rows in probes.csv over 0.6 s"; exit 1 }
+               if (m > 1e-8) { print "FAIL surge: tank.x off the motion by " m " m"; exit 1 } print "ok   surge: tank.x follows A sin(2 pi t/T) to " m " m" }' \
   "$work/surge/probes.csv" || fail=1
 
 # Roll (2D) and surge (3D) at CI resolutions: stable, nothing lost.
@@ -40,7 +42,8 @@ check_summary "$work/surge3d" surge-3d
   --set 'probes.0.frame="tank"'
 check_summary "$work/translate" translate-2d
 awk -F, 'NR > 1 && $1 >= 1.0 { s += $2; n++ } NR > 1 { last_x = $3 }
-         END { p = s / n; rel = (p - 3924) / 3924; if (rel < 0) rel = -rel;
+         END { if (n == 0) { print "FAIL translate: no probe rows after t = 1 s"; exit 1 }
+               p = s / n; rel = (p - 3924) / 3924; if (rel < 0) rel = -rel;
                # rho g h within the l0/2h surface offset (2.5 % at l0 = 0.02 m) and 2.5 % more
                if (rel > 0.05) { print "FAIL translate: tank-frame probe " p " Pa, " rel * 100 " % from rho g h"; exit 1 }
                if (last_x < 0.59) { print "FAIL translate: tank.x ended at " last_x; exit 1 }
@@ -50,9 +53,10 @@ awk -F, 'NR > 1 && $1 >= 1.0 { s += $2; n++ } NR > 1 { last_x = $3 }
 # 3. The wine glass at a CI resolution: its cavity holds about 57 mL, and it sloshes without loss.
 "$slosh" run "$root/scenarios/wine-glass.toml" --out "$work/glass" -q --set simulation.l0=0.004 --set simulation.end_time=0.1
 check_summary "$work/glass" wine-glass
-awk -F: '/"particles"/ { n = $2 + 0; v = n * 0.004 ^ 3 * 1e6;
+awk -F: '/"particles"/ { n = $2 + 0; v = n * 0.004 ^ 3 * 1e6; seen = 1;
          if (v < 45 || v > 65) { print "FAIL glass: " n " particles hold " v " mL, not about 57"; exit 1 }
-         print "ok   glass: " n " particles at l0 = 4 mm hold " v " mL" }' "$work/glass/summary.json" || fail=1
+         print "ok   glass: " n " particles at l0 = 4 mm hold " v " mL" }
+         END { if (!seen) { print "FAIL glass: summary.json has no particle count"; exit 1 } }' "$work/glass/summary.json" || fail=1
 
 # 4. Bad motion input: one line naming the place, exit 2, no run folder.
 expect_error() {  # name, expected text, args...

@@ -162,8 +162,13 @@ set -e
 cp "$root/scenarios/hydrostatic-90-2d.toml" "$work/shallow.toml"
 printf '[[probes]]\nname = "in_floor"\nkind = "pressure"\nposition = [0.3, -0.005]\n' >> "$work/shallow.toml"
 "$slosh" run "$work/shallow.toml" --out "$work/shallow" -q --set simulation.l0=0.04 --set simulation.end_time=0.02
-/usr/bin/python3 -c 'import csv, math, sys; rows = list(csv.DictReader(open(sys.argv[1])))
-assert all(abs(float(r["in_floor"]) - float(r["bottom_centre"])) < 0.05 * float(r["bottom_centre"]) for r in rows), rows[:2]' \
+# It reads the pressure of its own depth: the floor probe's, plus rho g (l0 / 8) = 49 Pa (measured:
+# 49-53 Pa). The bracket [0, 2 rho g l0 / 8] holds it to the floor's value at least and to no more
+# than twice the extra depth; the rows must cover the run (an empty file compares nothing).
+/usr/bin/python3 -c 'import csv, sys; rows = list(csv.DictReader(open(sys.argv[1])))
+depth_term = 1000.0 * 9.81 * 0.04 / 8
+assert len(rows) >= 3, len(rows)
+assert all(0.0 <= float(r["in_floor"]) - float(r["bottom_centre"]) <= 2.0 * depth_term for r in rows), rows[:3]' \
   "$work/shallow/probes.csv" || { echo "FAIL: a probe l0/8 inside the floor did not read the floor pressure"; exit 1; }
 echo "ok   a probe a spacing below the floor is refused; one l0/8 inside it reads the floor"
 # A run stopped by a signal (Ctrl-C) ends with every frame it wrote in frames.xdmf: the index's

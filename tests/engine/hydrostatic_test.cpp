@@ -121,8 +121,12 @@ TEST_CASE("water at rest in a small 2D tank holds hydrostatic pressure, loses no
   const double lowest = 1000.0 * 9.81 * r.surface_level, highest = 1000.0 * 9.81 * (r.surface_level + 0.005);
   CHECK(r.bottom_pressure_mean >= lowest - kTolerance * theory);
   CHECK(r.bottom_pressure_mean <= highest + kTolerance * theory);
-  // Every particle's pressure follows the hydrostatic line: rms deviation within 2 % of the bottom value.
-  CHECK(r.profile_rms <= 0.02 * theory);
+  // Every particle's pressure follows the hydrostatic line. Measured: rms 4.3 Pa, 0.11 % of the
+  // bottom value; 0.5 % leaves room for a different summation order (thread count) while a PPE cut
+  // short or a layer with the wrong free-surface flags (tens of Pa each) fails it.
+  constexpr double kProfileRmsFraction = 0.005;  // of rho g h
+  INFO("rms deviation from the hydrostatic line " << r.profile_rms << " Pa");
+  CHECK(r.profile_rms <= kProfileRmsFraction * theory);
   // At rest means at rest: speeds stay far below the free-fall speed over a spacing, sqrt(2 g l0) =
   // 0.44 m/s. The square seed is not an equilibrium of the neighbour-minimum gradient, which moves it
   // toward an even spacing: 0.064 m/s at most over this run (0.021 in frames 0.02 s apart with the
@@ -167,7 +171,11 @@ TEST_CASE("physics terms switched off still give a stable tank at rest", "[slow]
   const RunResult r = run_small_tank("[model]\nviscosity = false\nartificial_viscosity = false\n", 400);
   CHECK(r.lost == 0);
   CHECK(r.finite);
-  CHECK(r.max_speed < 0.05);
+  // With or without the viscous terms the square seed settles at the same few cm/s (measured
+  // 0.035 m/s over these 400 steps; the full run above, with them, the same); 0.05 m/s holds it
+  // there, where a tank the terms were holding still would run away.
+  constexpr double kSettlingSpeed = 0.05;  // m/s
+  CHECK(r.max_speed < kSettlingSpeed);
 }
 
 // The square seed is denser than the 2D close-packed reference (1.3 %). Held at the reference from

@@ -24,13 +24,20 @@ MotionSpec spec(const std::string& kind) {
 // A material point's world position over time, and its velocity and acceleration by central
 // differences; the analytic derivatives must match to the differences' O(h^2) truncation.
 void check_derivatives(const Motion& m, double t, const Eigen::Vector3d& body) {
-  constexpr double h = 1e-4;  // s; truncation ~ h^2 |x''''| ~ 1e-8 for these motions, round-off 1e-16/h^2 ~ 1e-8
+  constexpr double h = 1e-4;  // s
+  // The differences' errors for the fastest motion below (the surge, A w^3 = 27 m/s^3, A w^4 =
+  // 380 m/s^4): velocity h^2/6 |x'''| = 4.5e-8 m/s, acceleration h^2/12 |x''''| = 3.2e-7 m/s^2,
+  // with round-off 4 eps |x| / h^2 ~ 1e-7 m/s^2 a metre. Measured: 4.7e-8 and 3.2e-7. The bounds are
+  // four to six times that; a missing term is far above (without the Coriolis term 2 R' t', the
+  // surge carried by the roll below missed by 9e-3 m/s^2, 2,000 times its bound: checked).
+  constexpr double kVelocityTolerance = 2e-7;      // m/s, relative to 1 + |v|
+  constexpr double kAccelerationTolerance = 2e-6;  // m/s^2, relative to 1 + |a|
   const RigidState s0 = m.state(t), sm = m.state(t - h), sp = m.state(t + h);
   const Eigen::Vector3d x = s0.to_world(body), xm = sm.to_world(body), xp = sp.to_world(body);
   const Eigen::Vector3d v_fd = (xp - xm) / (2 * h), a_fd = (xp - 2 * x + xm) / (h * h);
   INFO(m.describe() << " at t = " << t);
-  CHECK((s0.velocity(x) - v_fd).norm() <= 1e-6 * (1.0 + v_fd.norm()));
-  CHECK((s0.acceleration(x) - a_fd).norm() <= 1e-4 * (1.0 + a_fd.norm()));
+  CHECK((s0.velocity(x) - v_fd).norm() <= kVelocityTolerance * (1.0 + v_fd.norm()));
+  CHECK((s0.acceleration(x) - a_fd).norm() <= kAccelerationTolerance * (1.0 + a_fd.norm()));
   // R stays a rotation.
   CHECK((s0.R * s0.R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
 }
@@ -75,6 +82,10 @@ TEST_CASE("every motion kind's velocity and acceleration agree with finite diffe
   // A chain: roll about one centre while surging.
   const auto chain = make_motion_chain({roll, surge});
   for (double t : {0.13, 0.41, 0.77, 1.9}) check_derivatives(*chain, t, body);
+  // The other order: a surge in the body frame, carried by the roll, moves in a turning frame, so
+  // its acceleration holds the Coriolis term 2 R' t' (the order above has R' = 0 in the outer motion).
+  const auto carried = make_motion_chain({surge, roll});
+  for (double t : {0.13, 0.41, 0.77, 1.9}) check_derivatives(*carried, t, body);
 }
 
 TEST_CASE("a ramp starts a motion from rest and reaches it in full after the ramp", "[motion]") {

@@ -141,7 +141,8 @@ TEST_CASE("volume and fill of a box and a sphere against their analytic values",
   const MeshReport half = check(sphere, true, o);
   CHECK(half.fill_height == Approx(0.0).margin(1e-12));
   CHECK(half.fluid_volume == Approx(2.0 / 3.0 * M_PI * r * r * r).epsilon(kFacetingError));
-  CHECK(half.particles_estimate == Approx(half.fluid_volume / 1e-6));
+  // The half sphere's volume in cells of l0^3 = 1e-6 m^3 (the analytic one, not the report's own).
+  CHECK(half.particles_estimate == Approx(2.0 / 3.0 * M_PI * r * r * r / 1e-6).epsilon(kFacetingError));
 }
 
 TEST_CASE("hard spots: a 30-degree wedge corner and a narrow gap are found at l0", "[mesh_check]") {
