@@ -78,7 +78,8 @@ void lattice_body(const LatticeSumArgs& a) {
         r2 += d2 * d2;
       }
       const Lanes t = 1.0 - r2 / re2;
-      const Lanes w = r2 >= re2 ? zero : t * t * t;
+      Lanes w = r2 >= re2 ? zero : t * t * t;
+      if (a.scale) w *= a.scale[s];  // after the kernel, as the scalar loop multiplies it
       support[g] += w;
       u[g] += w * vel[g];
     }

@@ -327,21 +327,30 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
     detail::add_lattice_sums<D>(sums);
     if (walls && walls->count[i] > 0) {
       // The virtual points through the same loop, as i's neighbours were: their positions
-      // r_i + (r_k - r_i) in the thread's scratch, their velocities where they are.
-      thread_local std::vector<double> at;
+      // r_i + (r_k - r_i) in the thread's scratch, their velocities where they are. Each is
+      // weighed by its presence, as n_i and the Laplacian weigh it: G-StoP's support fade
+      // (walls.cpp, kMirrorFadeLow), recovered as weight / w(|r_k - r_i|), 1 exactly for a point
+      // at full weight and for ERP's. At full weight, a point near the water line that n_i holds
+      // at 1.6 % entered these Shepard averages as a whole particle, and its fade to nothing was a
+      // jump of the divergence (a one-step pulse of the PPE's source).
+      thread_local std::vector<double> at, presence;
       thread_local std::vector<int> order;
       const int first = walls->begin(i), m = walls->count[i];
       const auto points = static_cast<std::size_t>(m);
       if (at.size() < D * points) at.resize(D * points);
+      if (presence.size() < points) presence.resize(points);
       while (order.size() < points) order.push_back(static_cast<int>(order.size()));
       for (int q = 0; q < m; ++q) {
-        const Vec<D> r = pos[i] + walls->offset[static_cast<std::size_t>(first + q)];
+        const auto k = static_cast<std::size_t>(first + q);
+        const Vec<D> r = pos[i] + walls->offset[k];
         for (int c = 0; c < D; ++c) at[D * static_cast<std::size_t>(q) + static_cast<std::size_t>(c)] = r[c];
+        presence[static_cast<std::size_t>(q)] = walls->weight[k] / kernel_weight(walls->offset[k].norm(), re);
       }
       sums.positions = at.data();
       sums.velocities = walls->velocity[static_cast<std::size_t>(first)].data();
       sums.neighbours = order.data();
       sums.count = m;
+      sums.scale = presence.data();
       detail::add_lattice_sums<D>(sums);
     }
     double div = 0.0;

@@ -344,7 +344,22 @@ TEMPLATE_TEST_CASE_SIG("the lattice divergence's vector sums give the scalar sum
       u_ref[p] += w * velocities[static_cast<std::size_t>(D * j + p / 2)];
     }
   REQUIRE(beyond > 0);
-  auto run = [&](void (*f)(const detail::LatticeSumArgs&), double* w, double* u) {
+  // With a factor per neighbour (the virtual points' presence) each weight is the kernel's times it.
+  std::vector<double> scale(neighbours.size());
+  for (std::size_t s = 0; s < scale.size(); ++s) scale[s] = 0.125 + 0.75 * static_cast<double>(s % 7) / 6.0;
+  double ws_ref[slots], us_ref[slots];
+  std::copy(w0, w0 + slots, ws_ref);
+  std::copy(u0, u0 + slots, us_ref);
+  for (std::size_t s = 0; s < neighbours.size(); ++s)
+    for (int p = 0; p < 2 * D; ++p) {
+      const int j = neighbours[s];
+      Vec<D> r, xp;
+      for (int c = 0; c < D; ++c) r[c] = positions[static_cast<std::size_t>(D * j + c)], xp[c] = x[c][p];
+      const double w = kernel_weight_squared((r - xp).squaredNorm(), re2) * scale[s];
+      ws_ref[p] += w;
+      us_ref[p] += w * velocities[static_cast<std::size_t>(D * j + p / 2)];
+    }
+  auto run = [&](void (*f)(const detail::LatticeSumArgs&), double* w, double* u, const double* factor = nullptr) {
     std::copy(w0, w0 + slots, w);
     std::copy(u0, u0 + slots, u);
     detail::LatticeSumArgs a;
@@ -356,25 +371,32 @@ TEMPLATE_TEST_CASE_SIG("the lattice divergence's vector sums give the scalar sum
     a.support = w;
     a.u = u;
     a.re2 = re2;
+    a.scale = factor;
     f(a);
   };
-  double w[slots], u[slots];
+  double w[slots], u[slots], ws[slots], us[slots];
   run(&detail::add_lattice_sums_baseline<D>, w, u);
+  run(&detail::add_lattice_sums_baseline<D>, ws, us, scale.data());
   for (int p = 0; p < slots; ++p) {
     INFO("point " << p);
     REQUIRE(w[p] == (p < 2 * D ? w_ref[p] : 0.0));
     REQUIRE(u[p] == (p < 2 * D ? u_ref[p] : 0.0));
+    REQUIRE(ws[p] == (p < 2 * D ? ws_ref[p] : 0.0));
+    REQUIRE(us[p] == (p < 2 * D ? us_ref[p] : 0.0));
   }
   if (!detail::cpu_has_avx2()) {
     WARN("this CPU has no AVX2: only the baseline path was tested");
     return;
   }
-  double wa[slots], ua[slots];
+  double wa[slots], ua[slots], was[slots], uas[slots];
   run(&detail::add_lattice_sums_avx2<D>, wa, ua);
+  run(&detail::add_lattice_sums_avx2<D>, was, uas, scale.data());
   for (int p = 0; p < slots; ++p) {
     INFO("point " << p);
     REQUIRE(wa[p] == w[p]);
     REQUIRE(ua[p] == u[p]);
+    REQUIRE(was[p] == ws[p]);
+    REQUIRE(uas[p] == us[p]);
   }
 }
 

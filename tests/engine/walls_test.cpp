@@ -245,18 +245,26 @@ TEMPLATE_TEST_CASE_SIG("layered stamp: every lattice point within re, in the loo
 
 TEMPLATE_TEST_CASE_SIG("the lattice divergence with virtual points gives the bits of its scalar sums", "[walls][operators]", ((int D), D), 2,
                        3) {
-  // divergence() passes i's virtual points through the same four-point loop as its neighbours
-  // (engine/operators.hpp); each particle's value must be that of the plain loop: the Shepard sums
-  // at r_i +- l0 e_a over i, its neighbours in list order, then its virtual points in order.
+  // Each particle's value must be that of the plain loop: the Shepard sums at r_i +- l0 e_a over i,
+  // its neighbours in list order, then its virtual points in order, each weighed by its presence
+  // (G-StoP's support fade, as n_i and the Laplacian weigh it: weight / w(|r_k - r_i|)).
   FloorCase<D> c = floor_case<D>("layered", 0.7);
   const std::size_t n = c.pts.size();
   std::vector<Vec<D>> u(n);
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < D; ++a) u[i][a] = std::sin(37.0 * c.pts[i][a] + a) + 0.3 * c.pts[i][(a + 1) % D] / c.model.l0;
   make_wall_model<D>("gstop")->build(c.model, c.walls, c.pts, u, c.list, c.contacts, c.points);
-  int with_points = 0;
+  int with_points = 0, faded = 0;
   for (std::size_t i = 0; i < n; ++i) with_points += c.points.count[i] > 0 ? 1 : 0;
+  auto presence = [&](int k) {
+    const auto q = static_cast<std::size_t>(k);
+    return c.points.weight[q] / kernel_weight(c.points.offset[q].norm(), c.model.re);
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = c.points.begin(i); k < c.points.end(i); ++k)
+      if (presence(k) < 1.0) ++faded;
   REQUIRE(with_points > 10);
+  REQUIRE(faded > 0);  // the block's edges: mirrors with part of their support, so the fade is tested
   std::vector<double> div;
   divergence(c.model, Divergence::lattice, c.pts, c.list, &c.points, std::vector<Mat<D>>(n, Mat<D>::Identity()), u, div);
   const double l0 = c.model.l0, re2 = c.model.re * c.model.re;
@@ -276,7 +284,7 @@ TEMPLATE_TEST_CASE_SIG("the lattice divergence with virtual points gives the bit
         }
         for (int k = c.points.begin(i); k < c.points.end(i); ++k) {
           const Vec<D> r = c.pts[i] + c.points.offset[static_cast<std::size_t>(k)];
-          const double w = kernel_weight_squared((r - xp).squaredNorm(), re2);
+          const double w = kernel_weight_squared((r - xp).squaredNorm(), re2) * presence(k);
           wsum += w;
           usum += w * c.points.velocity[static_cast<std::size_t>(k)][a];
         }
