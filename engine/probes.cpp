@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -12,6 +13,14 @@ namespace {
 // Below this ratio of smallest to largest eigenvalue the linear fit is ill-posed (too few or
 // collinear particles) and the probe falls back to the kernel average.
 constexpr double kProbeFitConditionFloor = 1e-6;
+// How far the linear fit may carry the kernel average, in units of the spread (max - min) of the
+// pressures it fits. A wall probe under water at rest sits 0.6 of the spread from its average on a
+// lattice (re = 2.1 l0: rows at l0/2 and 3l0/2 in reach), about 0.85 a quarter spacing inside its
+// wall and up to about 1 in a settled, disordered column; twice the spread leaves those alone. A
+// front's first spray on a wall can put the fit far beyond its data: in the dam break at l0 = 0.05 m
+// P3 read 1.99 MPa for one 2 ms step, then -0.76 MPa, while no particle held more than 39 kPa (the
+// plane through a few sparse particles, one of them loaded, carried to the face).
+constexpr double kProbeFitReachOfSpread = 2.0;
 }  // namespace
 
 template <int D>
@@ -22,6 +31,7 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
   struct Acc {
     Moments M = Moments::Zero();
     Rhs b = Rhs::Zero();
+    double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();  // Pa, the fitted pressures' range
   };
   // The probe's own face, found once: the crossings of faces parallel to it within near_to are
   // the probe's own wall (engine/walls.hpp, WallSet::blocked).
@@ -38,13 +48,26 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
     basis.template tail<D>() = r;
     a.M = w * basis * basis.transpose();
     a.b = (w * particles.pressure[j]) * basis;
+    a.low = a.high = particles.pressure[j];
     return a;
-  }, [](Acc x, const Acc& y) { x.M += y.M; x.b += y.b; return x; });
+  }, [](Acc x, const Acc& y) {
+    x.M += y.M;
+    x.b += y.b;
+    x.low = std::min(x.low, y.low);
+    x.high = std::max(x.high, y.high);
+    return x;
+  });
   if (acc.M(0, 0) <= 0.0) return std::numeric_limits<double>::quiet_NaN();
+  const double average = acc.b(0) / acc.M(0, 0);
   Eigen::SelfAdjointEigenSolver<Moments> es(acc.M, Eigen::EigenvaluesOnly);
   const auto& ev = es.eigenvalues();
-  if (ev(0) > kProbeFitConditionFloor * ev(D)) return (acc.M.ldlt().solve(acc.b))(0);
-  return acc.b(0) / acc.M(0, 0);
+  if (!(ev(0) > kProbeFitConditionFloor * ev(D))) return average;
+  // The fit carries the kernel average (the data's weighted mean) to the probe along its gradient,
+  // by at most kProbeFitReachOfSpread times the spread of the pressures it fits (a clamp, so the
+  // reading stays continuous where it starts to act).
+  const double fit = (acc.M.ldlt().solve(acc.b))(0);
+  const double reach = kProbeFitReachOfSpread * (acc.high - acc.low);
+  return average + std::clamp(fit - average, -reach, reach);
 }
 
 template double sample_pressure<2>(const ParticleSet<2>&, const Vec<2>&, double, const WallSet<2>*, double);

@@ -2,7 +2,10 @@
 // Probes sampled during a run. A pressure probe reports the pressure at a point as a
 // kernel-weighted moving-least-squares fit, linear in position, over the fluid particles within
 // its radius: exact for a linear (hydrostatic) field, and unbiased at a wall, where a plain
-// kernel average would report the pressure of the particle layer's mean depth instead.
+// kernel average would report the pressure of the particle layer's mean depth instead. The fit
+// may move the kernel average by at most twice the spread of the pressures it fits (probes.cpp,
+// kProbeFitReachOfSpread): a few sparse particles at a front's first contact otherwise
+// extrapolate to MPa.
 #include "engine/particles.hpp"
 #include "engine/walls.hpp"
 

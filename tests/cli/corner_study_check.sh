@@ -37,7 +37,12 @@ for r in rows:
             M = (A * w[:, None]).T @ A
             b = (A * w[:, None]).T @ g["pressure"][:]
             ev = np.linalg.eigvalsh(M)
-            value = np.linalg.solve(M, b)[0] if ev[0] > 1e-6 * ev[-1] else b[0] / M[0, 0]
+            average = b[0] / M[0, 0]
+            value = average
+            if ev[0] > 1e-6 * ev[-1]:  # the fit, held within twice the spread of what it fits
+                seen = g["pressure"][:][w > 0]
+                reach = 2.0 * (seen.max() - seen.min())
+                value = average + np.clip(np.linalg.solve(M, b)[0] - average, -reach, reach)
             assert abs(value - probe[t]) <= 1e-6 * max(abs(value), 1.0), (r["model"], t, value, probe[t])
             checked += 1
     assert checked >= 10, checked

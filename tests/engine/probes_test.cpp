@@ -121,6 +121,41 @@ TEMPLATE_TEST_CASE_SIG("a probe a little inside its wall still reads; one buried
   CHECK(std::isfinite(sample_pressure<D>(fluid, on_top<D>(0.7, 1.0 * kL0), radius)));  // what the run warns about
 }
 
+TEMPLATE_TEST_CASE_SIG("a probe under a few sparse particles reads within their pressures, not the fit's extrapolation",
+                       "[probes]", ((int D), D), 2, 3) {
+  // A front's first spray on a wall: D + 1 particles about two spacings above the probe, the top
+  // one loaded. The plane through them, carried down to the probe, reads -509 kPa (2D; the fit
+  // unclamped); the fit may carry the kernel average by at most twice the pressures' spread.
+  const WallSet<D> walls = unit_block<D>();
+  ParticleSet<D> spray;
+  const double loaded = 39000.0;  // Pa
+  auto add = [&](double dx, double dy, double height, double value) {
+    spray.resize(spray.size() + 1);
+    Vec<D> x = on_top<D>(0.5);
+    x[0] += dx * kL0;
+    if constexpr (D == 3) x[1] += dy * kL0;
+    x[D - 1] += height * kL0;
+    spray.position.back() = x;
+    spray.pressure.back() = value;
+  };
+  add(-0.6, -0.4, 1.8, 0.0);
+  add(0.6, -0.4, 1.9, 0.0);
+  if constexpr (D == 3) add(0.0, 0.7, 1.85, 0.0);
+  add(0.1, 0.1, 2.0, loaded);
+  const double radius = 2.1 * kL0;
+  const Vec<D> probe = on_top<D>(0.5);
+  double wsum = 0.0, psum = 0.0;
+  for (std::size_t j = 0; j < spray.size(); ++j) {
+    const double w = kernel_weight((spray.position[j] - probe).norm() / radius, 1.0);
+    REQUIRE(w > 0.0);  // every particle within reach
+    wsum += w;
+    psum += w * spray.pressure[j];
+  }
+  const double reading = sample_pressure<D>(spray, probe, radius, &walls, kProbeOwnWallTolerance * kL0);
+  constexpr double kReachOfSpread = 2.0;  // engine/probes.cpp, kProbeFitReachOfSpread
+  CHECK(reading == Approx(psum / wsum - kReachOfSpread * loaded).epsilon(1e-12));
+}
+
 TEST_CASE("WallSet::blocked: the end point's depth below its own face decides", "[probes]") {
   const WallSet<2> walls = unit_block<2>();
   const Eigen::Vector3d above(0.5, 1.5, 0.0), beside(1.5, 0.5, 0.0);
