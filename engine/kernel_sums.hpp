@@ -60,8 +60,8 @@ struct LatticeSumArgs {
   double* support;              // kLatticeSlots kernel sums, added to
   double* u;                    // kLatticeSlots velocity sums (point p: component p / 2), added to
   double re2;                   // re^2 (m^2)
-  const double* scale = nullptr;  // per neighbour, a factor on its weight (the virtual points'
-                                  // presence, G-StoP's support fade); null: 1 for all
+  const double* scale = nullptr;  // per entry of neighbours[], a factor on its weight (the virtual
+                                  // points' presence, G-StoP's support fade); null: 1 for all
 };
 template <int D>
 void add_lattice_sums(const LatticeSumArgs& args);

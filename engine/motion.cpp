@@ -316,11 +316,14 @@ std::unique_ptr<Motion> make_motion(const MotionSpec& s) {
   if (!(s.axis.allFinite() && s.axis.norm() > 0.0)) bad(s, "axis must be a non-zero vector");
   if (!s.centre.allFinite()) bad(s, "centre must be finite");
   if (!(finite(s.ramp) && s.ramp >= 0.0)) bad(s, "ramp must be >= 0 s");
-  // A ramp far shorter than any step is no ramp, and its derivatives divide by ramp^2: at 1e-300 s
-  // that underflowed to 0 and the tank's acceleration came out NaN (the run stopped at step 1).
+  // The ramp's derivatives divide by ramp^2: at 1e-300 s that underflowed to 0 and the tank's
+  // acceleration came out NaN (the run stopped at step 1). Below the shortest step cap a scene may
+  // give (kShortestStep) a ramp is a jump in any case. (A ramp shorter than the run's steps, which
+  // are far longer, is accepted and acts as a jump too.)
   if (s.ramp > 0.0 && s.ramp < kShortestStep)
-    bad(s, fmt::format("ramp = {:.3g} s is shorter than the shortest time step ({} s): give 0 (no ramp) or a ramp of at least {} s",
-                       s.ramp, kShortestStep, kShortestStep));
+    bad(s, fmt::format("ramp = {:.3g} s is below {} s, the shortest step cap a scene may give: a ramp that short is a jump; give 0 "
+                       "(no ramp) or a ramp of several time steps (a ramp of a forcing period is usual)",
+                       s.ramp, kShortestStep));
   if (!(finite(s.start) && s.start >= 0.0)) bad(s, "start must be >= 0 s");
   if (s.kind.rfind("sinusoidal", 0) == 0) {
     if (!(finite(s.period) && s.period > 0.0)) bad(s, "period must be > 0 s");

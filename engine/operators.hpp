@@ -344,7 +344,10 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
         const auto k = static_cast<std::size_t>(first + q);
         const Vec<D> r = pos[i] + walls->offset[k];
         for (int c = 0; c < D; ++c) at[D * static_cast<std::size_t>(q) + static_cast<std::size_t>(c)] = r[c];
-        presence[static_cast<std::size_t>(q)] = walls->weight[k] / kernel_weight(walls->offset[k].norm(), re);
+        // Every stored point lies within re (both models drop those at w = 0), so w > 0 here; a
+        // point at w = 0 would add nothing whatever its presence.
+        const double w = kernel_weight(walls->offset[k].norm(), re);
+        presence[static_cast<std::size_t>(q)] = w > 0.0 ? walls->weight[k] / w : 0.0;
       }
       sums.positions = at.data();
       sums.velocities = walls->velocity[static_cast<std::size_t>(first)].data();

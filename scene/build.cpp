@@ -130,7 +130,9 @@ Setup<D> build_setup(const Scene& scene) {
     setup.swept.extend(setup.swept.max + Eigen::Vector3d::Constant(step_move));
   }
   const Vec<D> gravity = engine::from3<D>(scene.gravity);
-  if (!(gravity.norm() > 0.0)) throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)", scene.path));
+  if (!(gravity.norm() > 0.0))
+    throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)",
+                                 scene.gravity_where.empty() ? scene.path : scene.gravity_where));
   if (!(gravity.stableNorm() <= kLargestGravity))
     throw InputError(fmt::format("{}: simulation.gravity has magnitude {:.3g} m/s^2, more than {:.0f} m/s^2 (about 1,000 g): give it in "
                                  "m/s^2 (Earth's is [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
@@ -179,7 +181,8 @@ Setup<D> build_setup(const Scene& scene) {
   std::vector<MotionCap> motion_caps;
   for (const auto& w : scene.walls)
     for (const engine::MotionSpec& m : w.motion)
-      if (m.kind.rfind("sinusoidal", 0) == 0 && m.period > 0.0) {
+      // One that never moves the tank (no amplitude, or starting after the run ends) caps nothing.
+      if (m.kind.rfind("sinusoidal", 0) == 0 && m.period > 0.0 && m.amplitude != 0.0 && m.start < scene.end_time) {
         const double cap = m.period / kStepsPerMotionPeriod;
         motion_caps.push_back({m.where, m.kind, m.period, cap});
         setup.model.dt_max = std::min(setup.model.dt_max, cap);

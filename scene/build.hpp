@@ -18,8 +18,8 @@ inline constexpr double kShortestStepOfCrossing = 0.05;
 inline constexpr double kStepsPerMotionPeriod = 20.0;
 
 // The largest gravity a scene may give, m/s^2 (about 1,000 g). Centrifuge tests of tanks run at up
-// to a few hundred g; beyond that the number is a typing slip, and at 1e300 the hydrostatic
-// reference overflowed and the messages that quote heights along gravity read 0 m.
+// to a few hundred g; beyond that the number is a typing slip, and at 1e300 the direction's
+// normalisation overflowed (|g|^2 = inf), so the messages that quote heights along gravity read 0 m.
 inline constexpr double kLargestGravity = 1e4;
 
 // A wall's polygons in its body frame, kept for the run folder (rendering) and the force probes.

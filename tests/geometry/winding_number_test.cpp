@@ -162,7 +162,7 @@ TEST_CASE("check-mesh counts the fill of an open tank with the winding number", 
   constexpr double kVolumeRoundOff = 1e-12;  // m^3
   CHECK(r.fluid_volume == Approx(0.5).margin(kVolumeRoundOff));
   // 0.5 m^3 at l0 = 0.05 m: 10 layers of 20 x 20 particles.
-  CHECK(r.particles_estimate == Approx(10.0 * 20.0 * 20.0).margin(kVolumeRoundOff / (0.05 * 0.05 * 0.05)));
+  CHECK(r.particles_estimate == Approx(10.0 * 20.0 * 20.0).epsilon(0).margin(kVolumeRoundOff / (0.05 * 0.05 * 0.05)));
 }
 
 TEST_CASE("winding-number speed: 1e5 points in a 20k-triangle sphere with a hole", "[.][timing]") {
