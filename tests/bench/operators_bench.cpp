@@ -5,6 +5,7 @@
 #include "bench_support.hpp"
 #include "engine/operators.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace slosh::bench {
@@ -54,14 +55,20 @@ void operator_pass(benchmark::State& state, Operator op, std::size_t particles, 
     finite = finite && std::isfinite(scalar[i]) && vector[i].allFinite();
   if (!finite) fail(state, std::string(operator_name(op)) + " produced a non-finite value");
   if (op == Operator::gradient) {
-    double sum = 0.0;
-    std::size_t interior = 0;
-    for (std::size_t i = 0; i < b.position.size(); ++i)
-      if (!b.is_surface[i]) { sum += vector[i][D - 1]; ++interior; }
-    const double ratio = -sum / static_cast<double>(interior) / (m.fluid.density * 9.81);
-    state.counters["dPdz_over_rho_g"] = ratio;
-    constexpr double kGradientTolerance = 0.1;  // the jittered lattice's scatter is a few per cent
-    if (std::abs(ratio - 1.0) > kGradientTolerance) fail(state, "mean vertical pressure gradient is not rho g: ratio " + std::to_string(ratio));
+    // The corrected gradient (eq. 11, C_i the inverse moment matrix) is exact for a linear field on
+    // any particle arrangement, the jittered block's and its virtual points' included (their
+    // pressures carry rho g . offset): what is left is the round-off of sums of a few dozen terms.
+    const double rho_g = m.fluid.density * 9.81;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < b.position.size(); ++i) {
+      Vec<D> expected = Vec<D>::Zero();
+      expected[D - 1] = -rho_g;
+      worst = std::max(worst, (vector[i] - expected).norm() / rho_g);
+    }
+    state.counters["gradient_error_over_rho_g"] = worst;
+    constexpr double kLinearFieldRoundOff = 1e-11;  // relative; measured 4.5e-14 (2D, 100k particles)
+    if (!(worst <= kLinearFieldRoundOff))
+      fail(state, "the gradient of the hydrostatic field is off by " + std::to_string(worst) + " rho g at some particle");
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());
