@@ -317,11 +317,11 @@ std::unique_ptr<Motion> make_motion(const MotionSpec& s) {
   if (!s.centre.allFinite()) bad(s, "centre must be finite");
   if (!(finite(s.ramp) && s.ramp >= 0.0)) bad(s, "ramp must be >= 0 s");
   // The ramp's derivatives divide by ramp^2: at 1e-300 s that underflowed to 0 and the tank's
-  // acceleration came out NaN (the run stopped at step 1). Below the shortest step cap a scene may
-  // give (kShortestStep) a ramp is a jump in any case. (A ramp shorter than the run's steps, which
+  // acceleration came out NaN (the run stopped at step 1). Below kShortestStep, the least dt_max or
+  // output interval a scene may write, a ramp is a jump in any case. (A ramp shorter than the run's steps, which
   // are far longer, is accepted and acts as a jump too.)
   if (s.ramp > 0.0 && s.ramp < kShortestStep)
-    bad(s, fmt::format("ramp = {:.3g} s is below {} s, the shortest step cap a scene may give: a ramp that short is a jump; give 0 "
+    bad(s, fmt::format("ramp = {:.3g} s is below {} s, the least step cap (dt_max, an output interval) a scene may write: a ramp that short is a jump; give 0 "
                        "(no ramp) or a ramp of several time steps (a ramp of a forcing period is usual)",
                        s.ramp, kShortestStep));
   if (!(finite(s.start) && s.start >= 0.0)) bad(s, "start must be >= 0 s");

@@ -344,8 +344,9 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
         const auto k = static_cast<std::size_t>(first + q);
         const Vec<D> r = pos[i] + walls->offset[k];
         for (int c = 0; c < D; ++c) at[D * static_cast<std::size_t>(q) + static_cast<std::size_t>(c)] = r[c];
-        // Every stored point lies within re (both models drop those at w = 0), so w > 0 here; a
-        // point at w = 0 would add nothing whatever its presence.
+        // Both models store only points with w > 0 (within re of i), so the division is safe; the
+        // guard keeps a future model that stored one at w = 0 from dividing by zero (such a point
+        // would be dropped here, though it could still reach a sample point r_i +- l0 e_a).
         const double w = kernel_weight(walls->offset[k].norm(), re);
         presence[static_cast<std::size_t>(q)] = w > 0.0 ? walls->weight[k] / w : 0.0;
       }

@@ -18,7 +18,7 @@ constexpr double kProbeFitConditionFloor = 1e-6;
 // lattice (re = 2.1 l0: rows at l0/2 and 3l0/2 in reach), about 0.85 a quarter spacing inside its
 // wall and up to about 1 in a settled, disordered column; twice the spread leaves those alone. A
 // front's first spray on a wall can put the fit far beyond its data: in the dam break at l0 = 0.05 m
-// P3 read 1.99 MPa for one 2 ms step, then -0.76 MPa, while no particle held more than 39 kPa (the
+// P3 read 1.99 MPa for one 2 ms step, then -0.76 MPa, while no particle held more than 39 kPa at that step (the
 // plane through a few sparse particles, one of them loaded, carried to the face).
 constexpr double kProbeFitReachOfSpread = 2.0;
 }  // namespace
@@ -64,7 +64,8 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
   if (!(ev(0) > kProbeFitConditionFloor * ev(D))) return average;
   // The fit carries the kernel average (the data's weighted mean) to the probe along its gradient,
   // by at most kProbeFitReachOfSpread times the spread of the pressures it fits (a clamp, so the
-  // reading stays continuous where it starts to act).
+  // reading is continuous in the fit where it starts to act; the spread is unweighted, so a
+  // particle entering the radius can move it at once while the clamp acts).
   const double fit = (acc.M.ldlt().solve(acc.b))(0);
   const double reach = kProbeFitReachOfSpread * (acc.high - acc.low);
   return average + std::clamp(fit - average, -reach, reach);

@@ -76,7 +76,7 @@ std::unique_ptr<WaterBlock<D>> make_block(std::size_t particles, Stage stage) {
   engine::number_density(m, b->position, b->list, &b->virtual_points, b->number_density, b->neighbour_count);
   b->surface_particles = engine::free_surface(m, b->position, b->list, &b->virtual_points, &b->contacts, b->number_density,
                                               b->neighbour_count, b->is_surface);
-  engine::correction_matrices(m, b->position, b->list, &b->virtual_points, b->correction);
+  b->gradient_fallbacks = engine::correction_matrices(m, b->position, b->list, &b->virtual_points, b->correction);
   engine::divergence(m, m.options.divergence, b->position, b->list, &b->virtual_points, b->correction, b->velocity,
                      b->divergence);
   return b;

@@ -125,6 +125,7 @@ struct WaterBlock {
   std::vector<engine::Mat<D>> correction;   // C_i (eq. 6-7)
   std::vector<double> divergence;           // 1/s (eq. 24-25)
   std::size_t surface_particles = 0;
+  std::size_t gradient_fallbacks = 0;       // particles whose C_i fell back (ill-conditioned moments)
 };
 
 // The block of about `particles` particles, prepared up to `stage`. One block per dimension is

@@ -48,14 +48,14 @@ void operator_pass(benchmark::State& state, Operator op, std::size_t particles, 
     benchmark::DoNotOptimize(scalar.data());
     benchmark::DoNotOptimize(vector.data());
   });
-  // Each result is a physical statement about the hydrostatic column: the interior number density
-  // is n0 within the jitter, and the gradient's vertical part is -rho g on average.
+  // Each result is finite, and the gradient is a physical statement about the hydrostatic column:
+  // its value is (0, -rho g) at every particle.
   bool finite = true;
   for (std::size_t i = 0; i < b.position.size(); ++i)
     finite = finite && std::isfinite(scalar[i]) && vector[i].allFinite();
   if (!finite) fail(state, std::string(operator_name(op)) + " produced a non-finite value");
   if (op == Operator::gradient) {
-    // The corrected gradient (eq. 11, C_i the inverse moment matrix) is exact for a linear field on
+    // The corrected gradient (eq. 4 with C_i of eq. 6-7, the inverse moment matrix) is exact for a linear field on
     // any particle arrangement, the jittered block's and its virtual points' included (their
     // pressures carry rho g . offset): what is left is the round-off of sums of a few dozen terms.
     const double rho_g = m.fluid.density * 9.81;
@@ -68,7 +68,8 @@ void operator_pass(benchmark::State& state, Operator op, std::size_t particles, 
     state.counters["gradient_error_over_rho_g"] = worst;
     constexpr double kLinearFieldRoundOff = 1e-11;  // relative; measured 4.5e-14 (2D, 100k particles)
     if (!(worst <= kLinearFieldRoundOff))
-      fail(state, "the gradient of the hydrostatic field is off by " + std::to_string(worst) + " rho g at some particle");
+      fail(state, "the gradient of the hydrostatic field is off by " + std::to_string(worst) + " rho g at some particle (" +
+                      std::to_string(b.gradient_fallbacks) + " particles' moment matrices fell back, where it is not exact)");
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * b.position.size()));
   state.counters["particles"] = static_cast<double>(b.position.size());

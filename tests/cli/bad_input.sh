@@ -101,7 +101,8 @@ shake() {  # kind-specific lines of a sinusoidal translation of the tank
 shake 'period = 0.001' > "$work/fast-shaker.toml"
 expect_error shaker-too-fast "fast-shaker.toml:14: motion 'sinusoidal_translation': its period / 20 steps = 0.001 s / 20 = 5e-05 s caps the time step" "$work/fast-shaker.toml"
 shake 'period = 1.0' 'ramp = 1e-300' > "$work/tiny-ramp.toml"
-expect_error ramp-tiny "ramp = 1e-300 s is below 1e-06 s, the shortest step cap a scene may give" "$work/tiny-ramp.toml"
+expect_error ramp-tiny "ramp = 1e-300 s is below 1e-06 s, the least step cap (dt_max, an output interval) a scene may write" "$work/tiny-ramp.toml"
+expect_error gravity-zero "set simulation.gravity: simulation.gravity must not be zero" "$good" --set 'simulation.gravity=[0.0, 0.0]'
 expect_error gravity-huge "set simulation.gravity: simulation.gravity has magnitude 1e+300 m/s^2, more than 10000 m/s^2" "$good" --set 'simulation.gravity=[0.0, -1e300]'
 # A step cap far below the stable step blew a tank at rest up (exit 0, every pressure 0).
 expect_error probe-interval-short "output.probe_interval = 5e-05 s caps the time step at 0.0035 of the time l0 / sqrt(2 g H)" "$good" --set output.probe_interval=5e-5

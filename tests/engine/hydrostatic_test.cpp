@@ -289,6 +289,12 @@ TEST_CASE("a wall's sinusoid caps the step at its period over kStepsPerMotionPer
   const double fast = 0.5 * scene::kStepsPerMotionPeriod * rest.model.dt_max;
   CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(fast)))).model.dt_max ==
         fast / scene::kStepsPerMotionPeriod);
+  // A sinusoid that never moves the tank caps nothing: no amplitude, or a start after end_time.
+  const std::string still = small_tank("[[walls.motion]]\nkind = \"sinusoidal_translation\"\ndirection = [1.0, 0.0]\n"
+                                       "amplitude = 0.0\nperiod = 1e-3\n");
+  CHECK(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", still))).model.dt_max == rest.model.dt_max);
+  const scene::Scene late = scene::load_scene(test::write_temp("shake.toml", shaken(1e-3)), {"walls.0.motion.0.start=2.0"});
+  CHECK(scene::build_setup<2>(late).model.dt_max == rest.model.dt_max);
   // The cap's floor is the shortest step: at it the scene is taken, below it refused, naming the motion.
   CHECK_NOTHROW(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(scene::kStepsPerMotionPeriod * shortest * (1 + 1e-12))))));
   const scene::Scene too_fast = scene::load_scene(test::write_temp("shake.toml", shaken(0.9 * scene::kStepsPerMotionPeriod * shortest)));
