@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <vector>
 
 namespace slosh::scene {
 namespace {
@@ -369,23 +370,30 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   } catch (const toml::syntax_error& e) {
     // toml11 prints a multi-line report; keep its first location line.
     std::string msg = e.what();
-    std::string location;
+    std::string location, note;
     const auto at = msg.find("--> ");
     if (at != std::string::npos) {
       location = msg.substr(at + 4, msg.find('\n', at) - at - 4);
-      // toml11 prints the offending source line as " N | text" below the file name.
+      // toml11 prints the source lines it points at as " N | text" below the file name.
+      std::vector<std::string> lines;
       for (std::size_t pos = msg.find('\n', at); pos != std::string::npos; pos = msg.find('\n', pos + 1)) {
         const std::size_t bar = msg.find(" | ", pos);
         if (bar == std::string::npos || msg.find('\n', pos + 1) < bar) continue;
         const std::string num = msg.substr(pos + 1, bar - pos - 1);
-        if (num.find_first_not_of(" 0123456789") == std::string::npos && num.find_first_of("0123456789") != std::string::npos) {
-          location += ":" + num.substr(num.find_first_of("0123456789"));
-          break;
-        }
+        if (num.find_first_not_of(" 0123456789") == std::string::npos && num.find_first_of("0123456789") != std::string::npos)
+          lines.push_back(num.substr(num.find_first_of("0123456789")));
+      }
+      // A key given twice: toml11 points at the first definition, then at the second ("defined
+      // twice"); the second is the line to fix.
+      if (lines.size() >= 2 && msg.find("defined twice") != std::string::npos) {
+        location += ":" + lines.back();
+        note = fmt::format("; it was first given at line {}: a key appears once in a table", lines.front());
+      } else if (!lines.empty()) {
+        location += ":" + lines.front();
       }
     }
     const std::string first = msg.substr(0, msg.find('\n'));
-    throw InputError(fmt::format("{}: malformed TOML ({}){}", path, first, location.empty() ? "" : " at " + location));
+    throw InputError(fmt::format("{}: malformed TOML ({}){}{}", path, first, location.empty() ? "" : " at " + location, note));
   } catch (const std::exception& e) {
     throw InputError(fmt::format("{}: cannot be read: {}", path, e.what()));
   }

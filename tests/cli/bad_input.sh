@@ -43,6 +43,9 @@ sed 's/end_time = 0.05/end_time = 0.05\nbogus = 1/' "$good" > "$work/unknown.tom
 expect_error unknown-key "unknown key 'simulation.bogus'" "$work/unknown.toml"
 printf '[simulation\nl0 = 1\n' > "$work/malformed.toml"
 expect_error malformed "malformed TOML" "$work/malformed.toml"
+# A key given twice named its first line (toml11 points at both); the second is the one to fix.
+sed 's/end_time = 0.05/end_time = 0.05\nl0 = 0.01/' "$good" > "$work/twice.toml"
+expect_error key-twice 'twice.toml:6; it was first given at line 4: a key appears once in a table' "$work/twice.toml"
 expect_error missing-scene "scene file not found" "$work/none.toml"
 sed 's/kind = "tank"/kind = "box"\nmin = [0.1, 0.0]\nmax = [0.3, 0.1]/; /fill_height/d' "$good" > "$work/outside.toml"
 expect_error fluid-outside "reaches outside the tank" "$work/outside.toml"
