@@ -14,9 +14,10 @@ namespace {
 // collinear particles) and the probe falls back to the kernel average.
 constexpr double kProbeFitConditionFloor = 1e-6;
 // How far the linear fit may carry the kernel average, in units of the spread (max - min) of the
-// pressures it fits. A wall probe under water at rest sits 0.6 of the spread from its average on a
-// lattice (re = 2.1 l0: rows at l0/2 and 3l0/2 in reach), about 0.85 a quarter spacing inside its
-// wall and up to about 1 in a settled, disordered column; twice the spread leaves those alone. A
+// pressures it fits. A wall probe under water at rest sits about 0.6 of the spread from its average
+// on a lattice (re = 2.1 l0: rows at l0/2 and 3l0/2 in reach), about 0.85 a quarter spacing inside
+// its wall and up to about 1 in a settled, disordered column (estimates from the rows in reach);
+// twice the spread leaves those alone (docs/decisions.md, "Probes", says how that was checked). A
 // front's first spray on a wall can put the fit far beyond its data: in the dam break at l0 = 0.05 m
 // P3 read 1.99 MPa for one 2 ms step, then -0.76 MPa, while no particle held more than 39 kPa at that step (the
 // plane through a few sparse particles, one of them loaded, carried to the face).
