@@ -171,6 +171,11 @@ StepReport Simulation<D>::step(double dt_limit) {
     dt = o.viscous_dt_ratio * model_.l0 * model_.l0 / nu;
     report.bound = DtBound::viscous;
   }
+  // A moving wall may travel at most kWallStepReach l0 in the step (counted as the Courant bound).
+  if (walls_.any_moving()) {
+    const double reach = kWallStepReach * model_.l0, move = walls_.largest_move(time_, time_ + dt);
+    if (move > reach) { dt *= reach / move; report.bound = DtBound::courant; }
+  }
   if (dt_limit < dt) { dt = dt_limit; report.bound = DtBound::output; }
   report.dt = dt;
   if (vmax > 0.0 && o.courant * model_.l0 / vmax < kCollapsedDtRatio * model_.dt_gravity_wave) {

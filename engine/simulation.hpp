@@ -42,6 +42,14 @@ enum class DtBound { courant, maximum, viscous, output };
 // which a scene may set as it likes; and on the Courant step alone (a viscous step is set by the
 // fluid's viscosity, not by a blow-up).
 inline constexpr double kCollapsedDtRatio = 1e-4;
+// The most a moving wall's point may travel in one step, in spacings. The fluid's Courant bound
+// holds each particle to C l0 a step, but a wall that starts or jumps faster than the fluid moves
+// (a motion with no ramp) is not in it: a 0.2 m tank jumping to 20 m/s moved 2.9 l0 in its first
+// step at the gravity-wave step, and a particle left the domain 30 ms later. Half a spacing is the
+// neighbour skin's width (ModelOptions::neighbour_skin's default), what the list and the wall
+// contacts allow a step's motion; a wall moving with its fluid (C l0 a step at C = 0.2) is far
+// within it, so no tank that starts from rest with its fluid is held by it.
+inline constexpr double kWallStepReach = 0.5;
 
 struct StepReport {
   double dt = 0;

@@ -92,6 +92,22 @@ void WallSet<D>::set_time(double t) {
 }
 
 template <int D>
+double WallSet<D>::largest_move(double t0, double t1) const {
+  double largest = 0.0;
+  for (const Wall& w : walls_) {
+    if (!w.motion) continue;
+    const RigidState a = w.motion->state(t0), b = w.motion->state(t1);
+    // A body point's displacement is affine in the point: its largest norm is at a box corner.
+    const geometry::Aabb box = w.index->bounds();
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d x = box.corner(c);
+      largest = std::max(largest, (b.to_world(x) - a.to_world(x)).norm());
+    }
+  }
+  return largest;
+}
+
+template <int D>
 int WallSet<D>::query_within(std::size_t w, const Eigen::Vector3d& p, double radius, std::span<geometry::WallCandidate> out,
                              const geometry::KnownWall* skip) const {
   const Wall& wall = walls_[w];

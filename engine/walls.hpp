@@ -62,6 +62,9 @@ class WallSet {
   // displacement of any point of any moving wall.
   void set_time(double t);
   const RigidState& state(std::size_t w) const { return walls_[w].state; }
+  // m: the farthest any point of a moving wall's body box travels from its pose at t0 to its pose
+  // at t1 (the straight distance; the wall's state is not changed).
+  double largest_move(double t0, double t1) const;
   // m: an upper bound of how far any wall point has moved since t = 0 (summed per step).
   double travel() const { return travel_; }
 

@@ -302,6 +302,36 @@ TEST_CASE("a wall's sinusoid caps the step at its period over kStepsPerMotionPer
                                                          Catch::Contains("Give a period of at least"));
 }
 
+TEST_CASE("a wall that jumps to speed moves at most kWallStepReach l0 a step, and the tank keeps its fluid", "[engine]") {
+  // The tank at rest until 0.0105 s, then at 20 m/s at once (no ramp): the fluid's Courant bound
+  // does not see the wall, which moved 2.9 l0 in its first step at l0 = 0.02 m and lost a particle.
+  constexpr double kSpeed = 20.0, kStart = 0.0105;  // m/s, s: the jump falls inside a step
+  const scene::Scene sc = scene::load_scene(test::write_temp("jump.toml", small_tank(fmt::format(
+      "[[walls.motion]]\nkind = \"constant_velocity\"\ndirection = [1.0, 0.0]\nspeed = {}\nstart = {}\n", kSpeed, kStart))),
+      {"simulation.end_time=0.04"});
+  scene::Setup<2> setup = scene::build_setup<2>(sc);
+  // A translation moves every point alike: the largest move over an interval is the speed times
+  // the part of it after the start.
+  CHECK(setup.walls.largest_move(0.0, kStart) == 0.0);
+  CHECK(setup.walls.largest_move(0.02, 0.03) == Approx(kSpeed * 0.01).epsilon(1e-12));
+  const geometry::Aabb swept = setup.swept;  // the neighbour grid covers the tank's path, as the runner's does
+  engine::Simulation<2> sim(std::move(setup.model), std::move(setup.walls), std::move(setup.particles), &swept);
+  const double reach = engine::kWallStepReach * sim.model().l0;
+  // The case needs the bound: at the step of a tank at rest the wall would move 2 l0 (without the
+  // bound the step over the start moved it 1.2 l0; checked). Once the fluid at the wall has the
+  // wall's speed, its own Courant bound holds the wall too.
+  REQUIRE(kSpeed * sim.model().dt_max > 2.0 * reach);
+  while (sim.time() < 0.04) {
+    const double t = sim.time();
+    const engine::StepReport r = sim.step(1e300);
+    REQUIRE_FALSE(r.collapsed);
+    INFO("step at t = " << t << " s, dt = " << r.dt << " s: " << r.problem);
+    REQUIRE(r.lost + r.nonfinite == 0);
+    const double moved = kSpeed * std::max(0.0, t + r.dt - std::max(t, kStart));
+    CHECK(moved <= reach * (1.0 + 1e-9));
+  }
+}
+
 TEST_CASE("the initial state carries its free surface, as the first step finds it", "[engine]") {
   // The run's first frame is the state at t = 0: its surface flags must be set before any step
   // (they were all 0), and be those the first step computes from the same lattice.
