@@ -328,6 +328,13 @@ std::unique_ptr<Motion> make_motion(const MotionSpec& s) {
   if (s.kind.rfind("sinusoidal", 0) == 0) {
     if (!(finite(s.period) && s.period > 0.0)) bad(s, "period must be > 0 s");
     if (!finite(s.amplitude) || !finite(s.phase_deg)) bad(s, "amplitude and phase_deg must be finite");
+    // Starting late without a ramp, a sinusoid whose phase is not 0 or 180 degrees puts the wall at
+    // A sin(phase) at once: a jump of position that no time step can follow.
+    constexpr double kJumpFraction = 1e-9;  // of the amplitude: sin(phase) at 0 or 180 degrees, to round-off
+    if (s.start > 0.0 && s.ramp == 0.0 && std::abs(std::sin(s.phase_deg * kDeg)) > kJumpFraction)
+      bad(s, fmt::format("starting at {} s with phase_deg = {} and no ramp, the wall would jump by {:.3g} of the amplitude at once: "
+                         "give a ramp, or a phase of 0 or 180 degrees",
+                         s.start, s.phase_deg, std::abs(std::sin(s.phase_deg * kDeg))));
   }
   if ((s.kind == "constant_velocity" || s.kind == "constant_rotation") && !finite(s.speed)) bad(s, "speed must be finite");
   if (s.kind == "constant_acceleration" && !finite(s.acceleration)) bad(s, "acceleration must be finite");

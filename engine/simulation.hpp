@@ -29,7 +29,8 @@ struct PhaseTimes {  // s, accumulated over the run
   }
 };
 
-// What set a step: the Courant condition, Model::dt_max, the viscous bound, or the caller's limit
+// What set a step: the Courant condition (the fluid's, or a moving wall's travel, kWallStepReach),
+// Model::dt_max, the viscous bound, or the caller's limit
 // (the runner's output intervals: a step no longer than the probe and frame intervals, so each
 // interval has its sample).
 enum class DtBound { courant, maximum, viscous, output };
@@ -42,13 +43,18 @@ enum class DtBound { courant, maximum, viscous, output };
 // which a scene may set as it likes; and on the Courant step alone (a viscous step is set by the
 // fluid's viscosity, not by a blow-up).
 inline constexpr double kCollapsedDtRatio = 1e-4;
-// The most a moving wall's point may travel in one step, in spacings. The fluid's Courant bound
-// holds each particle to C l0 a step, but a wall that starts or jumps faster than the fluid moves
-// (a motion with no ramp) is not in it: a 0.2 m tank jumping to 20 m/s moved 2.9 l0 in its first
-// step at the gravity-wave step, and a particle left the domain 30 ms later. Half a spacing is the
-// neighbour skin's width (ModelOptions::neighbour_skin's default), what the list and the wall
-// contacts allow a step's motion; a wall moving with its fluid (C l0 a step at C = 0.2) is far
-// within it, so no tank that starts from rest with its fluid is held by it.
+// The most a moving wall's point may travel in one step, in spacings (a Courant condition on the
+// wall). The fluid's Courant bound holds each particle to C l0 a step, but a wall that starts or
+// jumps faster than the fluid moves (a motion with no ramp) is not in it: a 0.2 m tank jumping to
+// 20 m/s moved 2.9 l0 in its first step at the gravity-wave step, and a particle left the domain
+// 30 ms later. Half a spacing is a choice: the particles next to the wall see it move by less than
+// their spacing in a step, and a wall moving with its fluid (C l0 = 0.2 l0 a step) is well within
+// it. That it leaves tanks starting with their fluid alone is measured, not argued (the box's
+// corners above the water of a rolling tank move faster than any particle): the accelerating tank,
+// the roll and the wine glass give byte-identical probes with and without it. The step is scaled
+// once by reach / travel: exact for a translation, up to 3.5 % over for a wall turning 52 degrees
+// in the step; a wall whose position itself jumps (no step is short enough) is refused at load
+// (engine/motion.cpp, a late-starting sinusoid without a ramp).
 inline constexpr double kWallStepReach = 0.5;
 
 struct StepReport {
