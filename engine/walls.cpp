@@ -66,6 +66,19 @@ void WallSet<D>::add(std::string name, std::unique_ptr<geometry::WallIndex> inde
   walls_.push_back(Wall{std::move(name), std::move(index), is_closed, nullptr, {}, {}});
 }
 
+namespace {
+// The farthest a point of a body box moves between two rigid poses (m). A body point's
+// displacement is affine in the point, so its largest norm over the box is reached at a corner.
+double largest_corner_move(const geometry::Aabb& box, const RigidState& from, const RigidState& to) {
+  double largest = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d x = box.corner(c);
+    largest = std::max(largest, (to.to_world(x) - from.to_world(x)).norm());
+  }
+  return largest;
+}
+}  // namespace
+
 template <int D>
 void WallSet<D>::set_motion(std::size_t w, std::unique_ptr<Motion> motion) {
   walls_[w].motion = std::move(motion);
@@ -79,15 +92,7 @@ void WallSet<D>::set_time(double t) {
     if (!w.motion) continue;
     w.previous = w.state;
     w.state = w.motion->state(t);
-    // The displacement of a body point is affine in the point, so its largest norm over the
-    // wall's bounding box is reached at a corner.
-    const geometry::Aabb b = w.index->bounds();
-    double largest = 0.0;
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d x = b.corner(c);
-      largest = std::max(largest, (w.state.to_world(x) - w.previous.to_world(x)).norm());
-    }
-    travel_ += largest;
+    travel_ += largest_corner_move(w.index->bounds(), w.previous, w.state);
   }
 }
 
@@ -96,13 +101,7 @@ double WallSet<D>::largest_move(double t0, double t1) const {
   double largest = 0.0;
   for (const Wall& w : walls_) {
     if (!w.motion) continue;
-    const RigidState a = w.motion->state(t0), b = w.motion->state(t1);
-    // A body point's displacement is affine in the point: its largest norm is at a box corner.
-    const geometry::Aabb box = w.index->bounds();
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d x = box.corner(c);
-      largest = std::max(largest, (b.to_world(x) - a.to_world(x)).norm());
-    }
+    largest = std::max(largest, largest_corner_move(w.index->bounds(), w.motion->state(t0), w.motion->state(t1)));
   }
   return largest;
 }

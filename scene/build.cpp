@@ -16,6 +16,8 @@ namespace slosh::scene {
 template <int D>
 Setup<D> build_setup(const Scene& scene) {
   using engine::Vec;
+  // Where a message points: the place a key was given (file:line or --set KEY), else the scene file.
+  auto place = [&](const std::string& where) -> const std::string& { return where.empty() ? scene.path : where; };
   Setup<D> setup;
   for (const WallSpec& w : scene.walls) {
     try {
@@ -132,11 +134,11 @@ Setup<D> build_setup(const Scene& scene) {
   const Vec<D> gravity = engine::from3<D>(scene.gravity);
   if (!(gravity.norm() > 0.0))
     throw InputError(fmt::format("{}: simulation.gravity must not be zero (it sets the hydrostatic reference)",
-                                 scene.gravity_where.empty() ? scene.path : scene.gravity_where));
+                                 place(scene.gravity_where)));
   if (!(gravity.stableNorm() <= kLargestGravity))
     throw InputError(fmt::format("{}: simulation.gravity has magnitude {:.3g} m/s^2, more than {:.0f} m/s^2 (about 1,000 g): give it in "
                                  "m/s^2 (Earth's is [0, -9.81] in 2D, [0, 0, -9.81] in 3D)",
-                                 scene.gravity_where.empty() ? scene.path : scene.gravity_where, gravity.stableNorm(), kLargestGravity));
+                                 place(scene.gravity_where), gravity.stableNorm(), kLargestGravity));
   const Vec<D> up = -gravity.normalized();
   std::vector<Vec<D>> points;
   engine::FluidRegion region = scene.region;
@@ -158,7 +160,7 @@ Setup<D> build_setup(const Scene& scene) {
       setup.warnings.push_back(fmt::format("{}: fluid.region.fill_height = {} m is not a whole number of particle rows at l0 = {} m: the "
                                            "fluid is seeded to {:.4g} m, and the run starts from that level (give a fill height that is, "
                                            "or a finer l0)",
-                                           scene.fill_height_where.empty() ? scene.path : scene.fill_height_where, region.fill_height, scene.model.l0, setup.free_surface_level));
+                                           place(scene.fill_height_where), region.fill_height, scene.model.l0, setup.free_surface_level));
     region.fill_height = setup.free_surface_level;
   }
   double lowest = 1e300;
@@ -170,22 +172,22 @@ Setup<D> build_setup(const Scene& scene) {
   if (scene.model.dt_max > setup.model.dt_gravity_wave)
     setup.warnings.push_back(fmt::format("{}: simulation.dt_max = {} s is above the stable step C l0 / sqrt(2 g H) = {:.3g} s (l0 = {} m, "
                                          "fluid height {:.3g} m); the step stays at or below that bound (model.courant scales it)",
-                                         scene.dt_max_where.empty() ? scene.path : scene.dt_max_where, scene.model.dt_max,
+                                         place(scene.dt_max_where), scene.model.dt_max,
                                          setup.model.dt_gravity_wave, scene.model.l0, height));
   // A sinusoidal wall motion caps the step at period / kStepsPerMotionPeriod (build.hpp says why);
   // the cap is refused below if it is too short.
   struct MotionCap {
     std::string where, kind;
-    double period, cap;
+    double period;
+    double cap() const { return period / kStepsPerMotionPeriod; }
   };
   std::vector<MotionCap> motion_caps;
   for (const auto& w : scene.walls)
     for (const engine::MotionSpec& m : w.motion)
       // One that never moves the tank (no amplitude, or starting after the run ends) caps nothing.
       if (m.kind.rfind("sinusoidal", 0) == 0 && m.period > 0.0 && m.amplitude != 0.0 && m.start < scene.end_time) {
-        const double cap = m.period / kStepsPerMotionPeriod;
-        motion_caps.push_back({m.where, m.kind, m.period, cap});
-        setup.model.dt_max = std::min(setup.model.dt_max, cap);
+        motion_caps.push_back({m.where, m.kind, m.period});
+        setup.model.dt_max = std::min(setup.model.dt_max, motion_caps.back().cap());
       }
   {
     // The step is capped by C l0 / sqrt(2 g H), by dt_max, by a wall's sinusoid and by the output intervals (every
@@ -205,7 +207,7 @@ Setup<D> build_setup(const Scene& scene) {
       throw InputError(fmt::format("{}: {} = {} caps the time step at {:.2g} of the time l0 / sqrt(2 g H) = {:.3g} s a particle at "
                                    "the free-fall speed takes to cross a spacing (l0 = {} m, fluid height {:.3g} m): below {} of it "
                                    "the pressure solve blows a resting tank up. Give {}",
-                                   where.empty() ? scene.path : where, what, value, fraction, crossing, scene.model.l0, height,
+                                   place(where), what, value, fraction, crossing, scene.model.l0, height,
                                    kShortestStepOfCrossing, remedy));
     };
     const std::string finer = fmt::format("a cap of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)", shortest);
@@ -230,9 +232,9 @@ Setup<D> build_setup(const Scene& scene) {
     }
     if (scene.model.dt_max > 0.0) refuse_time(scene.dt_max_where, "simulation.dt_max", scene.model.dt_max);
     for (const MotionCap& m : motion_caps)
-      if (m.cap < shortest)
+      if (m.cap() < shortest)
         refuse(m.where, fmt::format("motion '{}': its period / {:.0f} steps", m.kind, kStepsPerMotionPeriod),
-               fmt::format("{:.3g} s / {:.0f} = {:.3g} s", m.period, kStepsPerMotionPeriod, m.cap), m.cap / crossing,
+               fmt::format("{:.3g} s / {:.0f} = {:.3g} s", m.period, kStepsPerMotionPeriod, m.cap()), m.cap() / crossing,
                fmt::format("a period of at least {:.3g} s, or a finer l0 (the crossing time shrinks with it)",
                            kStepsPerMotionPeriod * shortest));
     refuse_time(scene.probe_interval_where, "output.probe_interval", scene.probe_interval);
@@ -246,7 +248,7 @@ Setup<D> build_setup(const Scene& scene) {
       if (t > scene.end_time + setup.model.dt_max) late.push_back(t);
     if (!late.empty())
       setup.warnings.push_back(fmt::format("{}: output.frame_times after end_time = {} s get no frame: {} s",
-                                           scene.frame_times_where.empty() ? scene.path : scene.frame_times_where, scene.end_time,
+                                           place(scene.frame_times_where), scene.end_time,
                                            fmt::join(late, ", ")));
   }
   // Fewer particles than one full kernel neighbourhood (N0 + 1: 13 in 2D, 33 in 3D at re = 2.1

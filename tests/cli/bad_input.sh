@@ -6,21 +6,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail=0
 good="$work/good.toml"
-cat > "$good" <<'TOML'
-format = 1
-dimension = 2
-[simulation]
-l0 = 0.02
-end_time = 0.05
-[fluid]
-[fluid.region]
-kind = "tank"
-fill_height = 0.1
-[[walls]]
-shape = "box"
-min = [0.0, 0.0]
-max = [0.2, 0.2]
-TOML
+cp "$(dirname "$0")/small-tank.toml" "$good"
 
 expect_error() {  # name, expected text, args...
   local name=$1 text=$2; shift 2

@@ -53,26 +53,8 @@ awk -F, 'NR > 1 && $1 >= 1.0 { s += $2; n++ } NR > 1 { last_x = $3 }
 # 2b. A small tank at rest that jumps to 20 m/s at 0.02 s (no ramp): its wall outruns the fluid's
 # Courant bound, and at the step of a tank at rest it moved 2.9 l0 in one step; a particle left
 # the domain 30 ms later. Each step now holds a wall's travel to engine::kWallStepReach l0.
-cat > "$work/jump.toml" <<'TOML'
-format = 1
-dimension = 2
-[simulation]
-l0 = 0.02
-end_time = 0.06
-[fluid]
-[fluid.region]
-kind = "tank"
-fill_height = 0.1
-[[walls]]
-shape = "box"
-min = [0.0, 0.0]
-max = [0.2, 0.2]
-[[walls.motion]]
-kind = "constant_velocity"
-direction = [1.0, 0.0]
-speed = 20.0
-start = 0.02
-TOML
+{ sed 's/^end_time = 0.05/end_time = 0.06/' "$root/tests/cli/small-tank.toml"
+  printf '[[walls.motion]]\nkind = "constant_velocity"\ndirection = [1.0, 0.0]\nspeed = 20.0\nstart = 0.02\n'; } > "$work/jump.toml"
 "$slosh" run "$work/jump.toml" --out "$work/jump" -q 2>/dev/null || true
 check_summary "$work/jump" jump-to-20-m-s
 
