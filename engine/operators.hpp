@@ -369,11 +369,17 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
 
 // Eq. 21, collision model: for each approaching pair closer than collision_distance l0,
 // du_i = -(1 + b) ((u_i - u_rel) . n) n with u_rel the mass-weighted mean (equal densities here).
-// A wall contact acts as a partner moving with the wall. Returns the number of colliding particles.
+// A wall contact acts as a partner moving with the wall: the mirror image of i, at twice i's
+// distance to the wall. Returns the number of colliding particles.
+// The pairs are taken at r* (pos); the wall contacts were measured at contact_pos (r^n), with the
+// walls where they still are. Each contact's distance is carried to r* along its normal,
+// d* = d - (r* - r^n) . n: exact for a plane, first order in the move for a curved wall. Taken at
+// r^n, a particle that moved from 0.5 l0 to 0.3 l0 of a wall in the explicit stage (a Courant
+// step moves it up to 0.2 l0) met its partner a step late, and the wall guard stopped it instead.
 template <int D>
 std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& wallset, const std::vector<Vec<D>>& pos,
-                                      const std::vector<Vec<D>>& u, const NeighbourList& list,
-                                      const WallContacts<D>& contacts, std::vector<Vec<D>>& du) {
+                                      const std::vector<Vec<D>>& contact_pos, const std::vector<Vec<D>>& u,
+                                      const NeighbourList& list, const WallContacts<D>& contacts, std::vector<Vec<D>>& du) {
   du.resize(pos.size());
   const double dc = model.options.collision_distance * model.l0, dc2 = dc * dc;
   const double f = 1.0 + model.options.collision_b;
@@ -390,8 +396,9 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
     }
     for (int c = 0; c < contacts.count[i]; ++c) {
       const WallContact<D>& ct = contacts.of(i)[c];
-      if (2.0 * ct.distance >= dc) continue;  // the mirror image of i is the partner
-      const double approach = (u[i] - wallset.velocity(static_cast<std::size_t>(ct.wall), pos[i] + ct.distance * ct.normal)).dot(ct.normal);
+      const double distance = ct.distance - (pos[i] - contact_pos[i]).dot(ct.normal);  // m, at r*
+      if (2.0 * distance >= dc) continue;
+      const double approach = (u[i] - wallset.velocity(static_cast<std::size_t>(ct.wall), pos[i] + distance * ct.normal)).dot(ct.normal);
       if (approach > 0.0) d -= f * approach * ct.normal;
     }
     du[i] = d;

@@ -10,11 +10,11 @@
 #   - ARRIVAL_S: the front reaching H3 (x = 1.488 m) and P1 (the box's face) within 0.06 s of the
 #     experiment, about 15 % of the front's 0.39 s travel to the box: a wrong gravity, density or
 #     collapse moves it by more. The model's front is late at every l0 studied (docs/validation.md:
-#     P1 28-40 ms, H3 25-37 ms in session 22's study); this coarse run's is the latest (H3 37 ms,
-#     P1 40 ms), so the check leaves 23 ms for noise at H3 and 20 ms at P1: a front that got later
+#     P1 28-50 ms, H3 24-40 ms in session 23's study); this coarse run's is the latest (H3 40 ms,
+#     P1 50 ms), so the check leaves 20 ms for noise at H3 and 10 ms at P1: a front that got later
 #     still would fail it;
 #   - IMPULSE_FRACTION: P1's impulse over the impact (0.35-0.65 s) within 30 % of the measured.
-#     The study's three resolutions give -6 to +9 % (this run -6 %); the impulse, unlike the peak,
+#     The study's three resolutions give -17 to +8 % (this run -16 %); the impulse, unlike the peak,
 #     is not set by the first contact's one-step spike.
 # The report's outputs (table, csv, json, four plots) must be written. The wall guard's pushes
 # (particles moved back to 0.1 l0 from a wall) are printed: keeping the box empty is its job.

@@ -1,11 +1,16 @@
 #include "engine/kernel_sums.hpp"
+#include "engine/motion.hpp"
 #include "engine/operators.hpp"
+#include "engine/walls.hpp"
+#include "geometry/mesh.hpp"
+#include "geometry/primitives.hpp"
 #include "support.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <random>
+#include <tuple>
 
 using namespace slosh::engine;
 
@@ -434,4 +439,92 @@ TEST_CASE("artificial viscosity: a pressure that repels approaching pairs, doubl
   // Separating pairs feel nothing.
   const auto [g_sep, unused] = grad_q(l0, 1.3 * l0, -v);
   CHECK(g_sep.norm() == 0.0);
+}
+
+// Eq. 21 on a pair: the closing normal speed comes back as b times itself, opening; momentum and
+// the tangential velocities are untouched; opening pairs and pairs beyond the collision distance
+// feel nothing.
+TEST_CASE("collision model: an approaching pair separates at b times its closing speed, momentum kept", "[operators]") {
+  const double l0 = 0.01;
+  const Model<2> model = unit_model<2>(l0);
+  const double b = model.options.collision_b, dc = model.options.collision_distance * l0;
+  const WallSet<2> no_walls;
+  WallContacts<2> contacts;
+  auto change = [&](double d, const Vec<2>& ui, const Vec<2>& uj) {
+    const Vec<2> dir = Vec<2>(3.0, 4.0) / 5.0;  // the pair's line, off the axes
+    const std::vector<Vec<2>> pts{Vec<2>(0.1, 0.2), Vec<2>(0.1, 0.2) + d * dir};
+    const std::vector<Vec<2>> u{ui, uj};
+    const NeighbourList list = slosh::test::neighbours_of<2>(pts, model.list_radius);
+    contacts.resize(pts.size());
+    for (auto& c : contacts.count) c = 0;
+    std::vector<Vec<2>> du;
+    const std::size_t colliding = collision_velocity_change<2>(model, no_walls, pts, pts, u, list, contacts, du);
+    return std::make_tuple(du, colliding, dir);
+  };
+  // Round-off of a few products.
+  constexpr double kTolerance = 1e-14;  // m/s
+  const Vec<2> ui(1.0, 0.3), uj(-0.5, 0.2);
+  const auto [du, colliding, dir] = change(0.7 * l0, ui, uj);
+  REQUIRE(colliding == 2);
+  const Vec<2> vi = ui + du[0], vj = uj + du[1];
+  const double closing = (ui - uj).dot(dir);
+  REQUIRE(closing > 0.0);
+  CHECK((vi - vj).dot(dir) == Approx(-b * closing).margin(kTolerance));
+  CHECK(((vi + vj) - (ui + uj)).norm() <= kTolerance);  // equal masses: momentum kept
+  const Vec<2> tangent(-dir.y(), dir.x());
+  CHECK(std::abs((vi - ui).dot(tangent)) <= kTolerance);
+  CHECK(std::abs((vj - uj).dot(tangent)) <= kTolerance);
+  // Opening, or beyond the collision distance: nothing.
+  const auto [du_open, colliding_open, d1] = change(0.7 * l0, uj, ui);
+  CHECK(colliding_open == 0);
+  CHECK(du_open[0].norm() == 0.0);
+  const auto [du_far, colliding_far, d2] = change(1.001 * dc, ui, uj);
+  CHECK(colliding_far == 0);
+  CHECK(du_far[0].norm() == 0.0);
+}
+
+// The wall's partner is the particle's mirror image, at twice its distance from the wall, moving
+// with the wall. The contact was measured at r^n; the explicit stage moved the particle to r*, and
+// the partner is taken there.
+TEST_CASE("collision model: a wall partner at r* reflects the closing speed relative to a moving wall", "[operators]") {
+  const double l0 = 0.01;
+  const Model<2> model = unit_model<2>(l0);
+  const double b = model.options.collision_b, dc = model.options.collision_distance * l0;
+  WallSet<2> walls;
+  walls.add("tank", slosh::geometry::make_segment_index(slosh::geometry::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  const double floor_speed = 0.4;  // m/s, the tank rising
+  MotionSpec rise;
+  rise.kind = "constant_velocity";
+  rise.axis = Eigen::Vector3d::UnitY();
+  rise.speed = floor_speed;
+  walls.set_motion(0, make_motion(rise));
+  walls.set_time(0.0);
+  // At r^n the particle is 0.5 l0 above the floor: its mirror 1.0 l0 away, beyond the collision
+  // distance (0.85 l0). At r* it is 0.3 l0 above: the mirror 0.6 l0 away, within it.
+  const double x = 0.5, above_n = 0.5 * l0, above_star = 0.3 * l0;
+  REQUIRE(2.0 * above_n > dc);
+  REQUIRE(2.0 * above_star < dc);
+  const std::vector<Vec<2>> at_n{Vec<2>(x, above_n)}, at_star{Vec<2>(x, above_star)};
+  const std::vector<Vec<2>> u{Vec<2>(0.2, -1.0)};
+  WallContacts<2> contacts;
+  contacts.resize(1);
+  contacts.invalidate();
+  update_contacts(walls, model, at_n, contacts);
+  REQUIRE(contacts.count[0] == 1);
+  REQUIRE(contacts.of(0)[0].distance == Approx(above_n).margin(1e-12));
+  const NeighbourList list = slosh::test::neighbours_of<2>(at_star, model.list_radius);
+  std::vector<Vec<2>> du;
+  REQUIRE(collision_velocity_change<2>(model, walls, at_star, at_n, u, list, contacts, du) == 1);
+  const Vec<2> v = u[0] + du[0];
+  constexpr double kTolerance = 1e-12;  // m/s, round-off of the wall's velocity and the products
+  const double closing = floor_speed - u[0].y();  // 1.4 m/s towards the floor, relative to it
+  CHECK(v.y() - floor_speed == Approx(b * closing).margin(kTolerance));
+  CHECK(v.x() == Approx(u[0].x()).margin(kTolerance));  // no tangential change
+  // Taken where the contact was measured (r^n), the partner is out of reach: the collision the
+  // particle meets at r* would come a step late.
+  REQUIRE(collision_velocity_change<2>(model, walls, at_n, at_n, u, list, contacts, du) == 0);
+  CHECK(du[0].norm() == 0.0);
+  // Moving away from the floor faster than it rises: nothing.
+  const std::vector<Vec<2>> leaving{Vec<2>(0.2, 0.5)};
+  REQUIRE(collision_velocity_change<2>(model, walls, at_star, at_n, leaving, list, contacts, du) == 0);
 }
