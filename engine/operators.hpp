@@ -371,13 +371,16 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
 // du_i = -(1 + b) ((u_i - u_rel) . n) n with u_rel the mass-weighted mean (equal densities here).
 // A wall contact acts as a partner moving with the wall: the mirror image of i, at twice i's
 // distance to the wall. Returns the number of colliding particles.
-// The pairs are taken at r* (pos); the wall contacts were measured at contact_pos (r^n), with the
-// walls where they still are. Each contact's distance is carried to r* along its normal,
-// d* = d - (r* - r^n) . n: exact for a plane, first order in the move for a curved wall. Taken at
-// r^n, a particle that moved from 0.5 l0 to 0.3 l0 of a wall in the explicit stage (a Courant
-// step moves it up to 0.2 l0) met its partner a step late, and the wall guard stopped it instead.
+// The pairs are taken at r* (pos), the predicted positions at t + dt; the wall contacts were
+// measured at contact_pos (r^n), with the walls at their pose of t, where they still are. Each
+// contact's distance is carried to t + dt along its normal, the particle's move less the wall's:
+//   d* = d - ((r* - r^n) - dt u_wall(x_c)) . n,   x_c = r^n + d n the contact point,
+// exact for a plane at rest or in translation, first order in the moves for a curved or turning
+// wall. Taken at r^n, a particle that moved from 0.5 l0 to 0.3 l0 of a wall in the explicit stage
+// (a Courant step moves it up to 0.2 l0; a moving wall may travel 0.5 l0 a step, kWallStepReach)
+// met its partner a step late, and the wall guard stopped it instead.
 template <int D>
-std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& wallset, const std::vector<Vec<D>>& pos,
+std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& wallset, double dt, const std::vector<Vec<D>>& pos,
                                       const std::vector<Vec<D>>& contact_pos, const std::vector<Vec<D>>& u,
                                       const NeighbourList& list, const WallContacts<D>& contacts, std::vector<Vec<D>>& du) {
   du.resize(pos.size());
@@ -396,9 +399,11 @@ std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& w
     }
     for (int c = 0; c < contacts.count[i]; ++c) {
       const WallContact<D>& ct = contacts.of(i)[c];
-      const double distance = ct.distance - (pos[i] - contact_pos[i]).dot(ct.normal);  // m, at r*
+      const auto w = static_cast<std::size_t>(ct.wall);
+      const Vec<D> wall_move = dt * wallset.velocity(w, contact_pos[i] + ct.distance * ct.normal);
+      const double distance = ct.distance - (pos[i] - contact_pos[i] - wall_move).dot(ct.normal);  // m, at t + dt
       if (2.0 * distance >= dc) continue;
-      const double approach = (u[i] - wallset.velocity(static_cast<std::size_t>(ct.wall), pos[i] + distance * ct.normal)).dot(ct.normal);
+      const double approach = (u[i] - wallset.velocity(w, pos[i] + distance * ct.normal)).dot(ct.normal);
       if (approach > 0.0) d -= f * approach * ct.normal;
     }
     du[i] = d;

@@ -225,7 +225,7 @@ StepReport Simulation<D>::step(double dt_limit) {
   // 4. Collision model at r*.
   if (o.collision) {
     ScopedTimer t(times_.collision);
-    report.collisions = collision_velocity_change(model_, walls_, pos, old_position_, vel, list_, contacts_, vec_b_);
+    report.collisions = collision_velocity_change(model_, walls_, dt, pos, old_position_, vel, list_, contacts_, vec_b_);
     parallel_for(n, [&](std::size_t i) {
       vel[i] += vec_b_[i];
       pos[i] += dt * vec_b_[i];

@@ -458,7 +458,7 @@ TEST_CASE("collision model: an approaching pair separates at b times its closing
     contacts.resize(pts.size());
     for (auto& c : contacts.count) c = 0;
     std::vector<Vec<2>> du;
-    const std::size_t colliding = collision_velocity_change<2>(model, no_walls, pts, pts, u, list, contacts, du);
+    const std::size_t colliding = collision_velocity_change<2>(model, no_walls, 1e-3, pts, pts, u, list, contacts, du);
     return std::make_tuple(du, colliding, dir);
   };
   // Round-off of a few products.
@@ -469,7 +469,7 @@ TEST_CASE("collision model: an approaching pair separates at b times its closing
   const Vec<2> vi = ui + du[0], vj = uj + du[1];
   const double closing = (ui - uj).dot(dir);
   REQUIRE(closing > 0.0);
-  CHECK((vi - vj).dot(dir) == Approx(-b * closing).margin(kTolerance));
+  CHECK((vi - vj).dot(dir) == Approx(-b * closing).epsilon(0.0).margin(kTolerance));
   CHECK(((vi + vj) - (ui + uj)).norm() <= kTolerance);  // equal masses: momentum kept
   const Vec<2> tangent(-dir.y(), dir.x());
   CHECK(std::abs((vi - ui).dot(tangent)) <= kTolerance);
@@ -477,16 +477,17 @@ TEST_CASE("collision model: an approaching pair separates at b times its closing
   // Opening, or beyond the collision distance: nothing.
   const auto [du_open, colliding_open, d1] = change(0.7 * l0, uj, ui);
   CHECK(colliding_open == 0);
-  CHECK(du_open[0].norm() == 0.0);
+  CHECK(du_open[0].norm() + du_open[1].norm() == 0.0);
   const auto [du_far, colliding_far, d2] = change(1.001 * dc, ui, uj);
   CHECK(colliding_far == 0);
-  CHECK(du_far[0].norm() == 0.0);
+  CHECK(du_far[0].norm() + du_far[1].norm() == 0.0);
 }
 
 // The wall's partner is the particle's mirror image, at twice its distance from the wall, moving
-// with the wall. The contact was measured at r^n; the explicit stage moved the particle to r*, and
-// the partner is taken there.
-TEST_CASE("collision model: a wall partner at r* reflects the closing speed relative to a moving wall", "[operators]") {
+// with the wall. The contact was measured at r^n with the wall at its pose of t; the explicit stage
+// moved the particle to r*, and in the step the wall moves too: the partner is taken at t + dt,
+// from the particle's move less the wall's, along the contact's normal.
+TEST_CASE("collision model: a wall partner at t + dt reflects the closing speed relative to a moving wall", "[operators]") {
   const double l0 = 0.01;
   const Model<2> model = unit_model<2>(l0);
   const double b = model.options.collision_b, dc = model.options.collision_distance * l0;
@@ -499,32 +500,42 @@ TEST_CASE("collision model: a wall partner at r* reflects the closing speed rela
   rise.speed = floor_speed;
   walls.set_motion(0, make_motion(rise));
   walls.set_time(0.0);
+  const double dt = 0.1 * l0 / floor_speed;  // s: the floor rises 0.1 l0 in the step
   // At r^n the particle is 0.5 l0 above the floor: its mirror 1.0 l0 away, beyond the collision
-  // distance (0.85 l0). At r* it is 0.3 l0 above: the mirror 0.6 l0 away, within it.
-  const double x = 0.5, above_n = 0.5 * l0, above_star = 0.3 * l0;
+  // distance (0.85 l0).
+  const double x = 0.5, above_n = 0.5 * l0;
   REQUIRE(2.0 * above_n > dc);
-  REQUIRE(2.0 * above_star < dc);
-  const std::vector<Vec<2>> at_n{Vec<2>(x, above_n)}, at_star{Vec<2>(x, above_star)};
-  const std::vector<Vec<2>> u{Vec<2>(0.2, -1.0)};
+  const std::vector<Vec<2>> at_n{Vec<2>(x, above_n)};
+  const std::vector<Vec<2>> u{Vec<2>(0.2, -1.0)};  // closing on the floor
   WallContacts<2> contacts;
   contacts.resize(1);
   contacts.invalidate();
   update_contacts(walls, model, at_n, contacts);
   REQUIRE(contacts.count[0] == 1);
-  REQUIRE(contacts.of(0)[0].distance == Approx(above_n).margin(1e-12));
-  const NeighbourList list = slosh::test::neighbours_of<2>(at_star, model.list_radius);
+  REQUIRE(contacts.of(0)[0].distance == Approx(above_n).epsilon(0.0).margin(1e-12));
+  const NeighbourList list = slosh::test::neighbours_of<2>(at_n, model.list_radius);
   std::vector<Vec<2>> du;
-  REQUIRE(collision_velocity_change<2>(model, walls, at_star, at_n, u, list, contacts, du) == 1);
+  auto collides = [&](double step, const Vec<2>& move_l0, const std::vector<Vec<2>>& velocity) {
+    const std::vector<Vec<2>> at_star{at_n[0] + l0 * move_l0};
+    return collision_velocity_change<2>(model, walls, step, at_star, at_n, velocity, list, contacts, du) == 1;
+  };
+  // The particle's own move: 0.2 l0 down, to 0.3 l0 above the floor (0.2 l0 with the floor's
+  // rise). Taken at r^n, as before session 23, the partner would have been out of reach.
+  CHECK_FALSE(collides(0.0, Vec<2>::Zero(), u));
+  REQUIRE(collides(0.0, Vec<2>(0.0, -0.2), u));
   const Vec<2> v = u[0] + du[0];
   constexpr double kTolerance = 1e-12;  // m/s, round-off of the wall's velocity and the products
   const double closing = floor_speed - u[0].y();  // 1.4 m/s towards the floor, relative to it
-  CHECK(v.y() - floor_speed == Approx(b * closing).margin(kTolerance));
-  CHECK(v.x() == Approx(u[0].x()).margin(kTolerance));  // no tangential change
-  // Taken where the contact was measured (r^n), the partner is out of reach: the collision the
-  // particle meets at r* would come a step late.
-  REQUIRE(collision_velocity_change<2>(model, walls, at_n, at_n, u, list, contacts, du) == 0);
-  CHECK(du[0].norm() == 0.0);
+  CHECK(v.y() - floor_speed == Approx(b * closing).epsilon(0.0).margin(kTolerance));
+  CHECK(v.x() == Approx(u[0].x()).epsilon(0.0).margin(kTolerance));  // no tangential change
+  // The wall's move: 0.05 l0 down and 0.3 l0 along the floor leaves the particle 0.45 l0 above
+  // the floor at rest (mirror 0.9 l0, out of reach), 0.35 l0 above the rising one (0.7 l0).
+  CHECK_FALSE(collides(0.0, Vec<2>(0.3, -0.05), u));
+  CHECK(collides(dt, Vec<2>(0.3, -0.05), u));
+  // Only the normal part of a move counts: 0.1 l0 up and 0.3 l0 along, with the floor's rise,
+  // leaves the gap at 0.5 l0 (a move's length, 0.32 l0, would bring it within reach).
+  CHECK_FALSE(collides(dt, Vec<2>(0.3, 0.1), u));
   // Moving away from the floor faster than it rises: nothing.
-  const std::vector<Vec<2>> leaving{Vec<2>(0.2, 0.5)};
-  REQUIRE(collision_velocity_change<2>(model, walls, at_star, at_n, leaving, list, contacts, du) == 0);
+  CHECK_FALSE(collides(dt, Vec<2>(0.0, -0.2), {Vec<2>(0.2, 0.5)}));
+  CHECK(du[0].norm() == 0.0);
 }
