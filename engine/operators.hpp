@@ -376,9 +376,9 @@ void divergence(const Model<D>& model, Divergence kind, const std::vector<Vec<D>
 // contact's distance is carried to t + dt along its normal, the particle's move less the wall's:
 //   d* = d - ((r* - r^n) - dt u_wall(x_c)) . n,   x_c = r^n + d n the contact point,
 // exact for a plane at rest or translating at constant velocity, first order in the moves for an
-// accelerating, curved or turning wall. Taken at r^n, a particle that moved from 0.5 l0 to 0.3 l0 of a wall in the explicit stage
-// (a Courant step moves it up to 0.2 l0; a moving wall may travel 0.5 l0 a step, kWallStepReach)
-// met its partner a step late, and the wall guard stopped it instead.
+// accelerating, curved or turning wall. Taken at r^n, a particle that moved from 0.5 l0 to 0.3 l0
+// of a wall in the explicit stage (a Courant step moves it up to 0.2 l0; a moving wall may travel
+// 0.5 l0 a step, kWallStepReach) met its partner a step late, and the wall guard stopped it instead.
 template <int D>
 std::size_t collision_velocity_change(const Model<D>& model, const WallSet<D>& wallset, double dt, const std::vector<Vec<D>>& pos,
                                       const std::vector<Vec<D>>& contact_pos, const std::vector<Vec<D>>& u,
