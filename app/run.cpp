@@ -117,6 +117,9 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   };
   // Probes (README.md, "Probes"): positions in a wall's frame follow that wall's pose.
   std::vector<ProbeSampler<D>> samplers;
+  // Pressure probes whose reading mixed the fluid of both sides of their own face (a probe on a
+  // zero-thickness baffle: engine/probes.hpp), with the time of the first such row (s).
+  auto both_sides_log = std::make_shared<std::vector<std::pair<std::string, double>>>();
   const double re = setup.model.re, l0 = setup.model.l0;
   auto to_world = [](const engine::Simulation<D>& s, int frame, const Eigen::Vector3d& x) {
     return frame < 0 ? x : s.walls().state(static_cast<std::size_t>(frame)).to_world(x);
@@ -194,9 +197,20 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
                                        engine::kProbeOwnWallTolerance, tolerance));
       }
       ps.columns = {pd.name};
-      ps.sample = [=](const engine::Simulation<D>& s, std::vector<double>& out) {
+      ps.sample = [=, flagged = false](const engine::Simulation<D>& s, std::vector<double>& out) mutable {
+        const double near_to = engine::kProbeOwnWallTolerance * s.model().l0;
+        bool both_sides = false;
         out.push_back(engine::sample_pressure<D>(s.particles(), engine::from3<D>(to_world(s, frame, pd.position)), radius, &s.walls(),
-                                                 engine::kProbeOwnWallTolerance * s.model().l0));
+                                                 near_to, &both_sides));
+        if (both_sides && !flagged) {
+          flagged = true;
+          both_sides_log->emplace_back(pd.name, s.time());
+          std::fprintf(stderr, "slosh: warning: %s: probe '%s' reads fluid on both sides of the wall face it lies on, from t = %.4g s: the face "
+                       "is a zero-thickness wall (a baffle) or thinner than %.3g m, so its reading mixes the two sides' pressures; to read "
+                       "one side, place the probe on that side, more than %.3g m (l0 x %g) off the face (summary.json: "
+                       "probes_reading_both_sides)\n",
+                       pd.where.c_str(), pd.name.c_str(), s.time(), near_to, near_to, engine::kProbeOwnWallTolerance);
+        }
       };
     } else if (pd.kind == "wave_gauge") {
       ps.columns = {pd.name};
@@ -471,6 +485,12 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
                                      json_number(pt.explicit_terms), json_number(pt.collision), json_number(pt.operators),
                                      json_number(pt.ppe_assembly), json_number(pt.ppe_setup), json_number(pt.ppe_solve), json_number(pt.correction),
                                      json_number(pt.guard), json_number(pt.checks), json_number(output_seconds)));
+  {
+    std::string log = "{";
+    for (std::size_t k = 0; k < both_sides_log->size(); ++k)
+      log += fmt::format("{}{}: {}", k ? ", " : "", json_string((*both_sides_log)[k].first), json_number((*both_sides_log)[k].second));
+    field("probes_reading_both_sides", log + "}");
+  }
   field("frames", std::to_string(frames.frames_written()));
   field("stop_reason", json_string(stop_reason));
   field("completed", completed ? "true" : "false", true);

@@ -26,24 +26,30 @@ constexpr double kProbeFitReachOfSpread = 2.0;
 
 template <int D>
 double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius, const WallSet<D>* walls,
-                       double near_to) {
+                       double near_to, bool* both_sides) {
   using Moments = Eigen::Matrix<double, D + 1, D + 1>;
   using Rhs = Eigen::Matrix<double, D + 1, 1>;
   struct Acc {
     Moments M = Moments::Zero();
     Rhs b = Rhs::Zero();
     double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();  // Pa, the fitted pressures' range
+    bool front = false, back = false;  // fluid read on the probe's side of its own face's plane, and beyond it
   };
   // The probe's own face, found once: the crossings of faces parallel to it within near_to are
   // the probe's own wall (engine/walls.hpp, WallSet::blocked).
-  const std::optional<Eigen::Vector3d> own = walls ? walls->nearest_face_normal(to3<D>(point), near_to) : std::nullopt;
-  const Eigen::Vector3d* own_normal = own ? &*own : nullptr;
+  const std::optional<geometry::WallCandidate> own = walls ? walls->nearest_face(to3<D>(point), near_to) : std::nullopt;
+  const Eigen::Vector3d* own_normal = own ? &own->face_normal : nullptr;
   const Acc acc = parallel_reduce(particles.size(), Acc{}, [&](std::size_t j) {
     Acc a;
     const Vec<D> r = (particles.position[j] - point) / radius;  // scaled so the fit is well conditioned
     const double w = kernel_weight(r.norm(), 1.0);
     if (w <= 0.0) return a;
     if (walls && walls->blocked(to3<D>(particles.position[j]), to3<D>(point), near_to, own_normal)) return a;
+    if (own) {
+      const double side = (to3<D>(particles.position[j]) - own->point).dot(own->face_normal);  // m
+      a.front = side > near_to;
+      a.back = side < -near_to;
+    }
     Rhs basis;
     basis[0] = 1.0;
     basis.template tail<D>() = r;
@@ -56,8 +62,11 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
     x.b += y.b;
     x.low = std::min(x.low, y.low);
     x.high = std::max(x.high, y.high);
+    x.front = x.front || y.front;
+    x.back = x.back || y.back;
     return x;
   });
+  if (both_sides) *both_sides = acc.front && acc.back;
   if (acc.M(0, 0) <= 0.0) return std::numeric_limits<double>::quiet_NaN();
   const double average = acc.b(0) / acc.M(0, 0);
   Eigen::SelfAdjointEigenSolver<Moments> es(acc.M, Eigen::EigenvaluesOnly);
@@ -72,7 +81,7 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
   return average + std::clamp(fit - average, -reach, reach);
 }
 
-template double sample_pressure<2>(const ParticleSet<2>&, const Vec<2>&, double, const WallSet<2>*, double);
-template double sample_pressure<3>(const ParticleSet<3>&, const Vec<3>&, double, const WallSet<3>*, double);
+template double sample_pressure<2>(const ParticleSet<2>&, const Vec<2>&, double, const WallSet<2>*, double, bool*);
+template double sample_pressure<3>(const ParticleSet<3>&, const Vec<3>&, double, const WallSet<3>*, double, bool*);
 
 }  // namespace slosh::engine

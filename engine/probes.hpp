@@ -39,8 +39,12 @@ constexpr double kProbeOwnWallTolerance = 0.25;
 
 // NaN when no fluid particle lies within the radius. walls: when given, the fluid behind a wall
 // (seen from the point, beyond near_to m of it) is left out.
+// both_sides: when given, set to whether the fluid read lies on both sides of the probe's own face
+// (the nearest face within near_to), each side farther than near_to from its plane. A probe on
+// a zero-thickness baffle, or on a plate thinner than near_to, sees through its own face and
+// mixes the two sides' pressures; nothing on a single wall's surface can do that.
 template <int D>
 double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius,
-                       const WallSet<D>* walls = nullptr, double near_to = 0.0);
+                       const WallSet<D>* walls = nullptr, double near_to = 0.0, bool* both_sides = nullptr);
 
 }  // namespace slosh::engine

@@ -181,15 +181,20 @@ bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
 
 template <int D>
 std::optional<Eigen::Vector3d> WallSet<D>::nearest_face_normal(const Eigen::Vector3d& p, double radius) const {
-  std::optional<Eigen::Vector3d> normal;
-  double nearest = std::numeric_limits<double>::infinity();
+  const std::optional<geometry::WallCandidate> face = nearest_face(p, radius);
+  return face ? std::optional<Eigen::Vector3d>(face->face_normal) : std::nullopt;
+}
+
+template <int D>
+std::optional<geometry::WallCandidate> WallSet<D>::nearest_face(const Eigen::Vector3d& p, double radius) const {
+  std::optional<geometry::WallCandidate> nearest;
   std::array<geometry::WallCandidate, 1> found;
   for (std::size_t w = 0; w < walls_.size(); ++w)
-    if (query_within(w, p, radius, found) > 0 && found[0].distance < nearest && found[0].face_normal.norm() > 0.0) {
-      nearest = found[0].distance;
-      normal = found[0].face_normal.normalized();
+    if (query_within(w, p, radius, found) > 0 && (!nearest || found[0].distance < nearest->distance) && found[0].face_normal.norm() > 0.0) {
+      nearest = found[0];
+      nearest->face_normal.normalize();
     }
-  return normal;
+  return nearest;
 }
 
 template <int D>

@@ -43,4 +43,37 @@ check hard-gap-2d 0.15 simulation.end_time=0.5
 check dambreak-2d 0.3 simulation.l0=0.02 simulation.end_time=1.0
 check hard-mesh-refined-3d 0.16 simulation.l0=0.04 simulation.end_time=0.5
 check hard-mesh-coarse-3d 0.16 simulation.l0=0.04 simulation.end_time=0.5
+
+# A pressure probe on the baffle itself sees through its own face once the water has flowed under
+# the plate: its reading mixes both sides, and the run says so (a warning naming the probe, and
+# summary.json's probes_reading_both_sides). Probes 4 mm off either face (beyond the own-face
+# tolerance, l0/4 = 2.5 mm at l0 = 0.01 m) read their own side and are not named.
+cp "$root/scenarios/hard-baffle-2d.toml" "$work/baffle-probes.toml"
+cat >> "$work/baffle-probes.toml" <<'EOF2'
+[[probes]]
+name = "on_baffle"
+position = [0.2, 0.06]
+[[probes]]
+name = "left_face"
+position = [0.196, 0.06]
+[[probes]]
+name = "right_face"
+position = [0.204, 0.06]
+EOF2
+if ! "$slosh" run "$work/baffle-probes.toml" --out "$work/baffle-probes" -q --set simulation.l0=0.01 --set simulation.end_time=1.0 \
+    2> "$work/baffle-probes.err"; then
+  echo "FAIL baffle probes: $(tail -1 "$work/baffle-probes.err")"; fail=1
+elif ! grep -q "probe 'on_baffle' reads fluid on both sides of the wall face it lies on" "$work/baffle-probes.err"; then
+  cat "$work/baffle-probes.err"; echo "FAIL baffle probes: no warning for the probe on the baffle"; fail=1
+elif grep -q "probe '\(left\|right\)_face' reads fluid on both sides" "$work/baffle-probes.err"; then
+  cat "$work/baffle-probes.err"; echo "FAIL baffle probes: a probe off the baffle was said to read both sides"; fail=1
+elif ! /usr/bin/python3 -c '
+import json, sys
+s = json.load(open(sys.argv[1]))["probes_reading_both_sides"]
+assert list(s) == ["on_baffle"] and 0.0 < s["on_baffle"] < 1.0, s
+t = s["on_baffle"]
+print(f"ok   baffle probes: on_baffle reads both sides from t = {t:.3f} s; the probes off its faces do not")
+' "$work/baffle-probes/summary.json"; then
+  fail=1
+fi
 exit $fail

@@ -191,3 +191,47 @@ TEST_CASE("WallSet::blocked: a moving wall blocks where it stands now, not where
   CHECK(blocked(walls, Eigen::Vector3d(1.2, -0.2, 0.0), Eigen::Vector3d(1.2, 1.3, 0.0), 0.005));
   CHECK_FALSE(blocked(walls, Eigen::Vector3d(0.25, -0.2, 0.0), Eigen::Vector3d(0.25, 1.3, 0.0), 0.005));
 }
+
+// A zero-thickness baffle at x = 0.5 with fluid on both sides at different pressures (a linear
+// field on each side, as two columns at different depths): a probe on the baffle sees through its
+// own face and mixes the two, and says so; one on either side, beyond the own-face tolerance,
+// reads its side alone and says nothing; so does a probe on the baffle with fluid on one side.
+TEST_CASE("a probe on a zero-thickness baffle says when it reads both sides", "[probes]") {
+  WallSet<2> walls;
+  walls.add("tank", geo::make_segment_index(geo::make_rectangle(Vec<2>(0, 0), Vec<2>(1, 1))), true);
+  walls.add("baffle", geo::make_segment_index(geo::make_polygon({Vec<2>(0.5, 0.1), Vec<2>(0.5, 1.0)}, false)), false);
+  const double near_to = kProbeOwnWallTolerance * kL0, radius = 2.1 * kL0;
+  auto left = [](const Vec<2>& x) { return 3000.0 - 9810.0 * x.y(); };   // Pa
+  auto right = [](const Vec<2>& x) { return 1000.0 - 9810.0 * x.y() + 500.0 * x.x(); };
+  auto block = [&](bool with_right) {
+    ParticleSet<2> p;
+    for (int a = 0; a < 10; ++a)
+      for (int b = 0; b < 10; ++b)
+        for (int s = 0; s < (with_right ? 2 : 1); ++s) {
+          const Vec<2> x(s == 0 ? 0.5 - (a + 0.5) * kL0 : 0.5 + (a + 0.5) * kL0, 0.3 + b * kL0);
+          p.resize(p.size() + 1);
+          p.position.back() = x;
+          p.pressure.back() = s == 0 ? left(x) : right(x);
+        }
+    return p;
+  };
+  const ParticleSet<2> both = block(true), one = block(false);
+  const Vec<2> on(0.5, 0.4);
+  bool mixed = false;
+  const double reading = sample_pressure<2>(both, on, radius, &walls, near_to, &mixed);
+  CHECK(mixed);
+  // The reading lies between the two sides' fields, away from both: it is of neither side.
+  CHECK(std::min(left(on), right(on)) + 100.0 < reading);
+  CHECK(reading < std::max(left(on), right(on)) - 100.0);
+  // On either side, 0.3 l0 off the face (beyond the tolerance): the side's own linear field.
+  for (const double dx : {-0.3 * kL0, 0.3 * kL0}) {
+    const Vec<2> off(0.5 + dx, 0.4);
+    bool off_mixed = true;
+    const double side = sample_pressure<2>(both, off, radius, &walls, near_to, &off_mixed);
+    CHECK_FALSE(off_mixed);
+    CHECK(side == Approx(dx < 0 ? left(off) : right(off)).epsilon(0).margin(kExactFitPa));
+  }
+  bool one_mixed = true;
+  CHECK(sample_pressure<2>(one, on, radius, &walls, near_to, &one_mixed) == Approx(left(on)).epsilon(0).margin(kExactFitPa));
+  CHECK_FALSE(one_mixed);
+}
