@@ -205,10 +205,11 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
         if (both_sides && !flagged) {
           flagged = true;
           both_sides_log->emplace_back(pd.name, s.time());
-          std::fprintf(stderr, "slosh: warning: %s: probe '%s' reads fluid on both sides of the wall face it lies on, from t = %.4g s: the face "
-                       "is a zero-thickness wall (a baffle) or thinner than %.3g m, so its reading mixes the two sides' pressures; to read "
-                       "one side, place the probe on that side, more than %.3g m (l0 x %g) off the face (summary.json: "
-                       "probes_reading_both_sides)\n",
+          std::fprintf(stderr, "slosh: warning: %s: probe '%s' reads fluid on both sides of the wall face it lies on, from t = %.4g s, so its "
+                       "reading mixes the pressure in front of the face with the pressure behind it: the face is a zero-thickness wall "
+                       "(a baffle), a wall thinner than %.3g m, or a bend of the wall sharper than the probe's reach; to read one side, "
+                       "place the probe on that side, more than %.3g m (l0 x %g) off the face, or give it a smaller radius "
+                       "(summary.json: probes_reading_both_sides)\n",
                        pd.where.c_str(), pd.name.c_str(), s.time(), near_to, near_to, engine::kProbeOwnWallTolerance);
         }
       };

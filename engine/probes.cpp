@@ -33,7 +33,7 @@ double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, dou
     Moments M = Moments::Zero();
     Rhs b = Rhs::Zero();
     double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();  // Pa, the fitted pressures' range
-    bool front = false, back = false;  // fluid read on the probe's side of its own face's plane, and beyond it
+    bool front = false, back = false;  // fluid read on either side of the own face's plane, beyond near_to
   };
   // The probe's own face, found once: the crossings of faces parallel to it within near_to are
   // the probe's own wall (engine/walls.hpp, WallSet::blocked).

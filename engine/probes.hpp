@@ -42,7 +42,10 @@ constexpr double kProbeOwnWallTolerance = 0.25;
 // both_sides: when given, set to whether the fluid read lies on both sides of the probe's own face
 // (the nearest face within near_to), each side farther than near_to from its plane. A probe on
 // a zero-thickness baffle, or on a plate thinner than near_to, sees through its own face and
-// mixes the two sides' pressures; nothing on a single wall's surface can do that.
+// mixes the two sides' pressures. So can a probe on a bend of its wall sharper than its reach (a
+// rod of a few l0, a crease of less than 30 degrees, within l0/4 of a box's edge): fluid round
+// the bend is read from behind the face's plane. A flat or concave wetted surface reads no fluid
+// there.
 template <int D>
 double sample_pressure(const ParticleSet<D>& particles, const Vec<D>& point, double radius,
                        const WallSet<D>* walls = nullptr, double near_to = 0.0, bool* both_sides = nullptr);

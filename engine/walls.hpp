@@ -86,7 +86,8 @@ class WallSet {
   // The world unit normal of the face nearest p within radius (m), over every wall; none when no
   // wall comes that near.
   std::optional<Eigen::Vector3d> nearest_face_normal(const Eigen::Vector3d& p, double radius) const;
-  // The same face's closest point and its unit normal, oriented towards p.
+  // The same face's closest point and its unit normal, oriented towards p (for p on the face, the
+  // normal of the face's stored winding).
   std::optional<geometry::WallCandidate> nearest_face(const Eigen::Vector3d& p, double radius) const;
   // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
   Vec<D> velocity(std::size_t w, const Vec<D>& x) const;

@@ -47,7 +47,8 @@ check hard-mesh-coarse-3d 0.16 simulation.l0=0.04 simulation.end_time=0.5
 # A pressure probe on the baffle itself sees through its own face once the water has flowed under
 # the plate: its reading mixes both sides, and the run says so (a warning naming the probe, and
 # summary.json's probes_reading_both_sides). Probes 4 mm off either face (beyond the own-face
-# tolerance, l0/4 = 2.5 mm at l0 = 0.01 m) read their own side and are not named.
+# tolerance, l0/4 = 2.5 mm at l0 = 0.01 m) read their own side: they have no own face, and being
+# named would mean the run flags probes that are not on a wall at all.
 cp "$root/scenarios/hard-baffle-2d.toml" "$work/baffle-probes.toml"
 cat >> "$work/baffle-probes.toml" <<'EOF2'
 [[probes]]

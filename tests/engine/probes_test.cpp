@@ -223,15 +223,30 @@ TEST_CASE("a probe on a zero-thickness baffle says when it reads both sides", "[
   // The reading lies between the two sides' fields, away from both: it is of neither side.
   CHECK(std::min(left(on), right(on)) + 100.0 < reading);
   CHECK(reading < std::max(left(on), right(on)) - 100.0);
-  // On either side, 0.3 l0 off the face (beyond the tolerance): the side's own linear field.
-  for (const double dx : {-0.3 * kL0, 0.3 * kL0}) {
-    const Vec<2> off(0.5 + dx, 0.4);
-    bool off_mixed = true;
-    const double side = sample_pressure<2>(both, off, radius, &walls, near_to, &off_mixed);
-    CHECK_FALSE(off_mixed);
-    CHECK(side == Approx(dx < 0 ? left(off) : right(off)).epsilon(0).margin(kExactFitPa));
+  // Within the tolerance on either side (0.2 l0 off) the baffle is still the probe's own face: it
+  // still mixes, and says so. Beyond it (0.3 l0 off) the probe reads its side's own linear field
+  // (it has no own face then, so it cannot be said to mix).
+  for (const double sign : {-1.0, 1.0}) {
+    bool near_mixed = false;
+    sample_pressure<2>(both, Vec<2>(0.5 + sign * 0.2 * kL0, 0.4), radius, &walls, near_to, &near_mixed);
+    CHECK(near_mixed);
+    const Vec<2> off(0.5 + sign * 0.3 * kL0, 0.4);
+    const double side = sample_pressure<2>(both, off, radius, &walls, near_to);
+    CHECK(side == Approx(sign < 0 ? left(off) : right(off)).epsilon(0).margin(kExactFitPa));
   }
   bool one_mixed = true;
   CHECK(sample_pressure<2>(one, on, radius, &walls, near_to, &one_mixed) == Approx(left(on)).epsilon(0).margin(kExactFitPa));
   CHECK_FALSE(one_mixed);
+  // A probe on the tank's floor (its own face) under water, the fluid within reach all above it.
+  ParticleSet<2> pool;
+  for (int a = 0; a < 10; ++a)
+    for (int b = 0; b < 5; ++b) {
+      pool.resize(pool.size() + 1);
+      pool.position.back() = Vec<2>(0.1 + (a + 0.5) * kL0, (b + 0.5) * kL0);
+      pool.pressure.back() = 1000.0 - 9810.0 * pool.position.back().y();
+    }
+  bool floor_mixed = true;
+  const double floor = sample_pressure<2>(pool, Vec<2>(0.2, 0.0), radius, &walls, near_to, &floor_mixed);
+  CHECK(floor == Approx(1000.0).epsilon(0).margin(kExactFitPa));
+  CHECK_FALSE(floor_mixed);
 }
