@@ -64,6 +64,7 @@ struct MotionSpec {
   double start = 0.0;       // s, the motion starts here (at rest before)
   std::string file;         // tabulated: path of the 6-DOF file
   std::string where;        // "file:line" for messages
+  std::string period_where;  // "file:line" of the period key (the step cap's refusal names it); empty: where
 };
 
 // Builds one motion; throws InputError naming spec.where on nonsense parameters or a bad file.

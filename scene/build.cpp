@@ -186,7 +186,7 @@ Setup<D> build_setup(const Scene& scene) {
     for (const engine::MotionSpec& m : w.motion)
       // One that never moves the tank (no amplitude, or starting after the run ends) caps nothing.
       if (m.kind.rfind("sinusoidal", 0) == 0 && m.period > 0.0 && m.amplitude != 0.0 && m.start < scene.end_time) {
-        motion_caps.push_back({m.where, m.kind, m.period});
+        motion_caps.push_back({m.period_where.empty() ? m.where : m.period_where, m.kind, m.period});
         setup.model.dt_max = std::min(setup.model.dt_max, motion_caps.back().cap());
       }
   {

@@ -251,6 +251,7 @@ engine::MotionSpec read_motion(const Value& v, const std::string& section, const
   if (m.kind.rfind("sinusoidal", 0) == 0) {
     m.amplitude = r.number("amplitude");
     m.period = r.number("period");
+    m.period_where = where(r.raw("period"));
     m.phase_deg = r.number("phase_deg", 0.0);
   } else if (m.kind == "constant_velocity" || m.kind == "constant_rotation") {
     m.speed = r.number("speed");

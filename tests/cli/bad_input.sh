@@ -88,7 +88,7 @@ shake() {  # kind-specific lines of a sinusoidal translation of the tank
   printf '%s\n' "$@"
 }
 shake 'period = 0.001' > "$work/fast-shaker.toml"
-expect_error shaker-too-fast "fast-shaker.toml:14: motion 'sinusoidal_translation': its period / 20 steps = 0.001 s / 20 = 5e-05 s caps the time step" "$work/fast-shaker.toml"
+expect_error shaker-too-fast "fast-shaker.toml:20: motion 'sinusoidal_translation': its period / 20 steps = 0.001 s / 20 = 5e-05 s caps the time step" "$work/fast-shaker.toml"
 shake 'period = 1.0' 'start = 0.01' 'phase_deg = 90.0' > "$work/late-phase.toml"
 expect_error late-phase-jump "the wall would jump by 1 of the amplitude at once: give a ramp, or a phase of 0 or 180 degrees" "$work/late-phase.toml"
 shake 'period = 1.0' 'ramp = 1e-300' > "$work/tiny-ramp.toml"

@@ -298,7 +298,8 @@ TEST_CASE("a wall's sinusoid caps the step at its period over kStepsPerMotionPer
   // The cap's floor is the shortest step: at it the scene is taken, below it refused, naming the motion.
   CHECK_NOTHROW(scene::build_setup<2>(scene::load_scene(test::write_temp("shake.toml", shaken(scene::kStepsPerMotionPeriod * shortest * (1 + 1e-12))))));
   const scene::Scene too_fast = scene::load_scene(test::write_temp("shake.toml", shaken(0.9 * scene::kStepsPerMotionPeriod * shortest)));
-  CHECK_THROWS_WITH(scene::build_setup<2>(too_fast), Catch::Contains("shake.toml:18: motion 'sinusoidal_translation': its period / 20 steps") &&
+  // The refusal names the period key's line (22), not the [[walls.motion]] table's (18).
+  CHECK_THROWS_WITH(scene::build_setup<2>(too_fast), Catch::Contains("shake.toml:22: motion 'sinusoidal_translation': its period / 20 steps") &&
                                                          Catch::Contains("Give a period of at least"));
 }
 
