@@ -120,6 +120,8 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
   // Pressure probes whose reading mixed the fluid of both sides of their own face (a probe on a
   // zero-thickness baffle: engine/probes.hpp), with the time of the first such row (s).
   auto both_sides_log = std::make_shared<std::vector<std::pair<std::string, double>>>();
+  // A warning during the run starts on a line of its own where the progress line (\r) is shown.
+  const bool progress_line = !flags.quiet && isatty(fileno(stderr));
   const double re = setup.model.re, l0 = setup.model.l0;
   auto to_world = [](const engine::Simulation<D>& s, int frame, const Eigen::Vector3d& x) {
     return frame < 0 ? x : s.walls().state(static_cast<std::size_t>(frame)).to_world(x);
@@ -205,12 +207,13 @@ int run_dimension(const scene::Scene& scene, const RunFlags& flags) {
         if (both_sides && !flagged) {
           flagged = true;
           both_sides_log->emplace_back(pd.name, s.time());
-          std::fprintf(stderr, "slosh: warning: %s: probe '%s' reads fluid on both sides of the wall face it lies on, from t = %.4g s, so its "
+          std::fprintf(stderr, "%sslosh: warning: %s: probe '%s' reads fluid on both sides of the wall face it lies on, from t = %.4g s, so its "
                        "reading mixes the pressure in front of the face with the pressure behind it: the face is a zero-thickness wall "
                        "(a baffle), a wall thinner than %.3g m, or a bend of the wall sharper than the probe's reach; to read one side, "
                        "place the probe on that side, more than %.3g m (l0 x %g) off the face, or give it a smaller radius "
                        "(summary.json: probes_reading_both_sides)\n",
-                       pd.where.c_str(), pd.name.c_str(), s.time(), near_to, near_to, engine::kProbeOwnWallTolerance);
+                       progress_line ? "\n" : "", pd.where.c_str(), pd.name.c_str(), s.time(), near_to, near_to,
+                       engine::kProbeOwnWallTolerance);
         }
       };
     } else if (pd.kind == "wave_gauge") {
