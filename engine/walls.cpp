@@ -180,12 +180,6 @@ bool WallSet<D>::blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
 }
 
 template <int D>
-std::optional<Eigen::Vector3d> WallSet<D>::nearest_face_normal(const Eigen::Vector3d& p, double radius) const {
-  const std::optional<geometry::WallCandidate> face = nearest_face(p, radius);
-  return face ? std::optional<Eigen::Vector3d>(face->face_normal) : std::nullopt;
-}
-
-template <int D>
 std::optional<geometry::WallCandidate> WallSet<D>::nearest_face(const Eigen::Vector3d& p, double radius) const {
   std::optional<geometry::WallCandidate> nearest;
   std::array<geometry::WallCandidate, 1> found;

@@ -79,15 +79,13 @@ class WallSet {
   // True when the segment from -> to (world points, both at the current pose) crosses a wall face
   // that is not `to`'s own: what a probe on a wall's surface uses to leave out fluid that lies
   // behind a wall or round a convex edge (engine/probes.hpp). Its own face: one parallel to
-  // own_normal (the world unit normal of its nearest face within near_to, nearest_face_normal;
+  // own_normal (the world unit normal of its nearest face within near_to, nearest_face;
   // null when there is none) whose plane lies within near_to (m) of `to`. A segment that merely
   // ends on a face is not blocked by it.
   bool blocked(const Eigen::Vector3d& from, const Eigen::Vector3d& to, double near_to, const Eigen::Vector3d* own_normal) const;
-  // The world unit normal of the face nearest p within radius (m), over every wall; none when no
-  // wall comes that near.
-  std::optional<Eigen::Vector3d> nearest_face_normal(const Eigen::Vector3d& p, double radius) const;
-  // The same face's closest point and its unit normal, oriented towards p (for p on the face, the
-  // normal of the face's stored winding).
+  // The face nearest p within radius (m), over every wall: its closest point and its world unit
+  // normal, oriented towards p (for p on the face, the normal of the face's stored winding); none
+  // when no wall comes that near.
   std::optional<geometry::WallCandidate> nearest_face(const Eigen::Vector3d& p, double radius) const;
   // Rigid-wall kinematics at the current time at a world point x (m/s, m/s^2).
   Vec<D> velocity(std::size_t w, const Vec<D>& x) const;

@@ -71,8 +71,8 @@ Vec<D> on_top(double x, double below = 0.0) {
 // WallSet::blocked as sample_pressure calls it: with the probe's own face found first.
 template <int D>
 bool blocked(const WallSet<D>& walls, const Eigen::Vector3d& from, const Eigen::Vector3d& probe, double near_to) {
-  const std::optional<Eigen::Vector3d> own = walls.nearest_face_normal(probe, near_to);
-  return walls.blocked(from, probe, near_to, own ? &*own : nullptr);
+  const std::optional<slosh::geometry::WallCandidate> own = walls.nearest_face(probe, near_to);
+  return walls.blocked(from, probe, near_to, own ? &own->face_normal : nullptr);
 }
 
 }  // namespace
